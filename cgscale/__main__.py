@@ -1,0 +1,3 @@
+from cgscale.cli import main
+
+main()

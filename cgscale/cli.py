@@ -1,0 +1,319 @@
+"""The ``cgscale`` command line. It parses arguments and calls the core; nothing more.
+
+This is the one place where the project's errors become a red one-line message
+on stderr and an exit code (2 for bad input, 1 for other failures).
+"""
+
+from __future__ import annotations
+
+import json
+import sys
+import time
+from collections.abc import Iterator
+from contextlib import contextmanager
+from pathlib import Path
+from typing import Annotated, Any
+
+import typer
+from rich.console import Console
+from rich.table import Table
+from rich.text import Text
+
+from cgscale import __version__
+from cgscale.errors import CgscaleError, UnitError
+
+app = typer.Typer(
+    name="cgscale",
+    help="Coarse-graining studies with the discrete element method (LIGGGHTS).",
+    no_args_is_help=True,
+    add_completion=False,
+    pretty_exceptions_enable=False,
+)
+
+stdout = Console(soft_wrap=True, width=None if sys.stdout.isatty() else 200)
+stderr = Console(stderr=True, soft_wrap=True, width=None if sys.stderr.isatty() else 200)
+
+
+@contextmanager
+def reporting() -> Iterator[None]:
+    """Turn a :class:`CgscaleError` into one red line on stderr and its exit code."""
+    try:
+        yield
+    except CgscaleError as exc:
+        message = " ".join(str(exc).split())
+        stderr.print(f"[red]error:[/red] {message}", markup=True, highlight=False)
+        raise typer.Exit(exc.exit_code) from None
+
+
+def _print_json(data: Any) -> None:
+    sys.stdout.write(json.dumps(data, indent=2, sort_keys=False) + "\n")
+
+
+def _version(value: bool) -> None:
+    if value:
+        typer.echo(f"cgscale {__version__}")
+        raise typer.Exit()
+
+
+@app.callback()
+def _root(
+    version: Annotated[
+        bool,
+        typer.Option("--version", callback=_version, is_eager=True, help="Print the version."),
+    ] = False,
+) -> None:
+    """Coarse-graining studies with the discrete element method (LIGGGHTS)."""
+
+
+@app.command()
+def rules(
+    as_json: Annotated[bool, typer.Option("--json", help="Machine-readable output.")] = False,
+) -> None:
+    """List the scaling rules with their base factors, overrides and citations."""
+    from cgscale.scaling.rules import all_rules
+
+    with reporting():
+        found = all_rules()
+    if as_json:
+        _print_json(
+            {
+                "rules": [
+                    {
+                        "name": r.name,
+                        "title": r.title,
+                        "citation": r.citation,
+                        "reading": r.reading,
+                        "base": {k: str(v) for k, v in r.base_declared.items()},
+                        "exponents": {"L": str(r.base.L), "rho": str(r.base.rho), "T": str(r.base.T)},
+                        "overrides": {k: str(v) for k, v in r.overrides.items()},
+                    }
+                    for r in found.values()
+                ]
+            }
+        )
+        return
+    table = Table(title="Scaling rules (factor = h^exponent)", show_lines=True)
+    for column in ("rule", "L, rho, T", "overrides", "citation"):
+        table.add_column(column, overflow="fold")
+    for r in found.values():
+        overrides = ", ".join(f"{k} {v}" for k, v in r.overrides.items()) or "-"
+        table.add_row(
+            f"{r.name}\n{r.title}",
+            f"{r.base.L}, {r.base.rho}, {r.base.T}",
+            overrides,
+            r.citation,
+        )
+    stdout.print(table)
+
+
+@app.command()
+def scale(
+    rule: Annotated[str, typer.Option("--rule", help="Rule name (see `cgscale rules`).")],
+    factor: Annotated[float, typer.Option("--factor", help="Scale factor h > 0.")],
+    plane: Annotated[
+        bool, typer.Option("--plane", help="2D convention: extensive quantities per unit thickness.")
+    ] = False,
+    unit: Annotated[
+        str | None, typer.Option("--unit", help="Print only the factor of this unit's dimension.")
+    ] = None,
+    as_json: Annotated[bool, typer.Option("--json", help="Machine-readable output.")] = False,
+) -> None:
+    """Print the scale factor of every named quantity (or of one unit) under a rule."""
+    import math
+
+    from cgscale.scaling.engine import scale_table
+    from cgscale.scaling.quantities import catalogue
+    from cgscale.scaling.rules import get_rule
+    from cgscale.units import Dimension
+
+    with reporting():
+        if not math.isfinite(factor) or factor <= 0:
+            raise UnitError(str(factor), "--factor must be a finite number > 0")
+        chosen = get_rule(rule)
+        if unit is not None:
+            dimension = Dimension.of_unit(unit)
+            exponent = chosen.exponent_of_dimension(dimension)
+            value = chosen.factor_of_dimension(dimension, factor)
+            if as_json:
+                _print_json(
+                    {
+                        "rule": chosen.name,
+                        "factor": factor,
+                        "unit": unit,
+                        "dimension": str(dimension),
+                        "exponent": str(exponent),
+                        "value": value,
+                    }
+                )
+            else:
+                typer.echo(f"{unit} {dimension}: h^{exponent} = {value:.10g}")
+            return
+        factors = scale_table(chosen, factor, plane=plane)
+    if as_json:
+        _print_json(
+            {"rule": chosen.name, "factor": factor, "plane": plane, "quantities": factors}
+        )
+        return
+    kinds = catalogue()
+    convention = "plane (per unit thickness)" if plane else "3D"
+    table = Table(title=f"rule {chosen.name}, h = {factor:g}, {convention}")
+    for column in ("quantity", "dimension", "exponent", "factor", ""):
+        table.add_column(column)
+    for name, value in factors.items():
+        kind = kinds[name]
+        mark = "override" if chosen.is_overridden(name) else ""
+        table.add_row(
+            name,
+            Text(str(kind.dimension_in(plane))),
+            str(chosen.exponent(name, plane=plane)),
+            f"{value:.6g}",
+            mark,
+        )
+    stdout.print(table)
+
+
+@app.command()
+def expand(
+    campaign: Annotated[Path, typer.Argument(help="Campaign YAML file.")],
+    as_json: Annotated[bool, typer.Option("--json", help="Machine-readable output.")] = False,
+) -> None:
+    """Expand a campaign into its run matrix (one row per rule x scale factor x seed)."""
+    from cgscale.expand import QUASI_STATIC_LIMIT
+    from cgscale.expand import expand as expand_runs
+    from cgscale.spec.load import load_campaign
+
+    with reporting():
+        spec = load_campaign(campaign)
+        plans = expand_runs(spec)
+    for plan in plans:
+        if not plan.quasi_static:
+            stderr.print(
+                f"[yellow]warning:[/yellow] run {plan.run_id} (h = {plan.factor:g}, seed "
+                f"{plan.seed}): inertial number {plan.inertial_number:.2e} > "
+                f"{QUASI_STATIC_LIMIT:g}, the loading is not quasi-static",
+                highlight=False,
+            )
+    if as_json:
+        _print_json(
+            {
+                "campaign": spec.campaign,
+                "template": spec.template,
+                "mode": spec.mode.value,
+                "rules": list(spec.rule),
+                "runs": [p.to_json() for p in plans],
+            }
+        )
+        return
+    table = Table(title=f"campaign {spec.campaign}: {len(plans)} runs ({spec.mode.value})")
+    columns = ["run id", "rule", "h", "seed", "LIGGGHTS seed", "particles", "dt [s]"]
+    columns += ["growth", "consol. max", "loading", "inertial no."]
+    for column in columns:
+        justify = "left" if column in ("run id", "rule") else "right"
+        table.add_column(column, justify=justify)
+    for p in plans:
+        table.add_row(
+            p.run_id,
+            p.rule,
+            f"{p.factor:g}",
+            str(p.seed),
+            str(p.liggghts_seed),
+            str(p.n_particles),
+            f"{p.timestep:.4g}",
+            str(p.steps["growth"]),
+            str(p.steps["consolidation_max"]),
+            str(p.steps["loading"]),
+            f"{p.inertial_number:.2e}",
+        )
+    stdout.print(table)
+
+
+@app.command()
+def pack(
+    width: Annotated[str, typer.Option(help="Sample width (a bare number is metres).")],
+    height: Annotated[str, typer.Option(help="Sample height.")],
+    porosity: Annotated[float, typer.Option(help="Target 2D porosity, in (0, 1).")],
+    rmin: Annotated[str, typer.Option(help="Smallest radius at h = 1.")],
+    rmax: Annotated[str, typer.Option(help="Largest radius at h = 1.")],
+    out: Annotated[Path, typer.Option(help="Packing file to write (refused if it exists).")],
+    factor: Annotated[float, typer.Option(help="Scale factor h.")] = 1.0,
+    seed: Annotated[int, typer.Option(help="Random seed.")] = 0,
+    mode: Annotated[
+        str, typer.Option(help="coarse_grain: radii x h, domain kept; exact: every length x h.")
+    ] = "coarse_grain",
+    distribution: Annotated[str, typer.Option(help="gaussian or uniform.")] = "gaussian",
+    force: Annotated[bool, typer.Option("--force", help="Overwrite an existing file.")] = False,
+    as_json: Annotated[bool, typer.Option("--json", help="Machine-readable output.")] = False,
+) -> None:
+    """Generate a loose, non-overlapping disk packing (radii grown to target in LIGGGHTS)."""
+    import math
+
+    from cgscale.errors import SpecError, UnknownNameError
+    from cgscale.packing import (
+        RadiusDistribution,
+        generate_packing,
+        packing_summary,
+        write_packing,
+    )
+    from cgscale.scaling.engine import Mode
+    from cgscale.units import parse_quantity
+
+    def length(text: str, key: str) -> float:
+        try:
+            value = parse_quantity(_number_or_text(text), "m")
+        except UnitError as exc:
+            raise SpecError("command line", f"--{key}", str(exc)) from None
+        if value <= 0:
+            raise SpecError("command line", f"--{key}", f"must be > 0, got {value:g} m")
+        return value
+
+    with reporting():
+        w, ht = length(width, "width"), length(height, "height")
+        r_lo, r_hi = length(rmin, "rmin"), length(rmax, "rmax")
+        if not 0 < porosity < 1:
+            raise SpecError("command line", "--porosity", f"must lie in (0, 1), got {porosity}")
+        if not math.isfinite(factor) or factor <= 0:
+            raise SpecError("command line", "--factor", f"must be finite and > 0, got {factor}")
+        if r_lo > r_hi:
+            raise SpecError("command line", "--rmin", f"{r_lo:g} m is larger than --rmax {r_hi:g} m")
+        if mode not in {m.value for m in Mode}:
+            raise UnknownNameError("mode", mode, [m.value for m in Mode])
+        if distribution not in ("gaussian", "uniform"):
+            raise UnknownNameError("distribution", distribution, ["gaussian", "uniform"])
+        if out.exists() and not force:
+            raise SpecError("command line", "--out", f"{out} exists; pass --force to overwrite")
+        dist = RadiusDistribution(kind=distribution, rmin=r_lo, rmax=r_hi)  # type: ignore[arg-type]
+        start = time.perf_counter()
+        try:
+            if mode == Mode.EXACT.value:
+                packing = generate_packing(w, ht, porosity, dist, seed).scaled(factor)
+            else:
+                packing = generate_packing(w, ht, porosity, dist.scaled(factor), seed)
+        except ValueError as exc:
+            raise SpecError("command line", "--porosity", str(exc)) from None
+        seconds = time.perf_counter() - start
+        out.parent.mkdir(parents=True, exist_ok=True)
+        write_packing(packing, out)
+    summary = packing_summary(packing, seconds)
+    if as_json:
+        _print_json(summary)
+        return
+    typer.echo(
+        f"{out}: {summary['n_particles']} particles, porosity {summary['porosity']:.4f}, "
+        f"radii {summary['rmin']:.4g}-{summary['rmax']:.4g} m (mean {summary['mean_radius']:.4g}),"
+        f" {seconds:.2f} s"
+    )
+
+
+def _number_or_text(text: str) -> float | str:
+    try:
+        return float(text)
+    except ValueError:
+        return text
+
+
+def main() -> None:
+    app()
+
+
+if __name__ == "__main__":
+    main()

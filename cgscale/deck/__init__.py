@@ -1,0 +1,1 @@
+"""The deck stage: templates, their parameter declarations, rendering."""

@@ -1,0 +1,155 @@
+"""Expand a campaign into its run matrix: one run per rule x scale factor x seed.
+
+Each run's identity is its *statepoint*: the rule, the mode, the scale factor,
+the seed and campaign seed, the template's name and content hash, and every
+scaled deck parameter. The run id is a hash of the canonical JSON of that
+statepoint (sorted keys, floats written by ``repr`` so they round-trip), so a
+change to the spec or the template that changes a run gives it a new id.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+import math
+from dataclasses import dataclass, field
+from typing import Any
+
+from cgscale import physics
+from cgscale.deck.parameters import base_values
+from cgscale.deck.templates import Template, load_template
+from cgscale.packing import RadiusDistribution, expected_count
+from cgscale.scaling.engine import Mode, scale_parameters
+from cgscale.scaling.rules import get_rule
+from cgscale.seeds import derived_seed, liggghts_seed
+from cgscale.spec.models import CampaignSpec
+
+#: Above this inertial number the loading is not quasi-static (GDR MiDi 2004).
+QUASI_STATIC_LIMIT = 1e-3
+
+RUN_ID_LENGTH = 16
+
+
+def canonical_json(data: Any) -> str:
+    """Sorted keys, no whitespace, floats by repr: the same data, the same bytes."""
+    return json.dumps(data, sort_keys=True, separators=(",", ":"), allow_nan=False)
+
+
+def run_id_of(statepoint: dict[str, Any]) -> str:
+    return hashlib.sha256(canonical_json(statepoint).encode()).hexdigest()[:RUN_ID_LENGTH]
+
+
+def _steps(duration: float, timestep: float) -> int:
+    """Whole steps covering ``duration``; exact multiples are not rounded up by noise."""
+    return max(1, math.ceil(duration / timestep * (1.0 - 1e-12)))
+
+
+@dataclass(frozen=True)
+class RunPlan:
+    """One run of a campaign, fully determined before anything is rendered."""
+
+    run_id: str
+    rule: str
+    mode: str
+    factor: float
+    seed: int
+    liggghts_seed: int
+    packing_seed: int
+    n_particles: int
+    timestep: float
+    steps: dict[str, int]
+    inertial_number: float
+    parameters: dict[str, float]
+    statepoint: dict[str, Any] = field(repr=False)
+
+    @property
+    def quasi_static(self) -> bool:
+        return self.inertial_number <= QUASI_STATIC_LIMIT
+
+    def to_json(self) -> dict[str, Any]:
+        return {
+            "run_id": self.run_id,
+            "rule": self.rule,
+            "mode": self.mode,
+            "factor": self.factor,
+            "seed": self.seed,
+            "liggghts_seed": self.liggghts_seed,
+            "packing_seed": self.packing_seed,
+            "n_particles": self.n_particles,
+            "timestep": self.timestep,
+            "steps": dict(self.steps),
+            "inertial_number": self.inertial_number,
+        }
+
+
+def _expected_particles(p: dict[str, float], spec: CampaignSpec) -> int:
+    dist = RadiusDistribution(
+        kind=spec.sample.radius.distribution,
+        rmin=p["radius_min"],
+        rmax=p["radius_max"],
+        mean=p["radius_mean"],
+        std=p["radius_std"],
+    )
+    return expected_count(p["width"], p["height"], p["porosity"], dist)
+
+
+def plan_run(
+    spec: CampaignSpec, template: Template, rule_name: str, h: float, seed: int
+) -> RunPlan:
+    """Scale the template's parameters for one (rule, h, seed) and derive the run's numbers."""
+    rule = get_rule(rule_name)
+    mode = Mode(spec.mode)
+    params = scale_parameters(
+        template.declarations,
+        base_values(spec, template),
+        rule,
+        h,
+        mode,
+        template=template.name,
+    )
+    statepoint = {
+        "template": template.name,
+        "template_hash": template.content_hash,
+        "rule": rule.name,
+        "mode": mode.value,
+        "factor": float(h),
+        "seed": int(seed),
+        "campaign_seed": int(spec.campaign_seed),
+        "parameters": params,
+    }
+    dt = params["timestep"]
+    steps = {
+        "growth": _steps(params["growth_duration"], dt),
+        "consolidation_max": _steps(params["consolidation_max_duration"], dt),
+        "loading": _steps(params["loading_duration"], dt),
+    }
+    mean_diameter = 2.0 * params["radius_mean"]
+    inertial = physics.inertial_number(
+        params["axial_strain_rate"], mean_diameter, params["density"], params["confining_stress"]
+    )
+    return RunPlan(
+        run_id=run_id_of(statepoint),
+        rule=rule.name,
+        mode=mode.value,
+        factor=float(h),
+        seed=int(seed),
+        liggghts_seed=liggghts_seed(spec.campaign_seed, seed),
+        packing_seed=derived_seed(spec.campaign_seed, seed, "packing"),
+        n_particles=_expected_particles(params, spec),
+        timestep=dt,
+        steps=steps,
+        inertial_number=inertial,
+        parameters=params,
+        statepoint=statepoint,
+    )
+
+
+def expand(spec: CampaignSpec) -> list[RunPlan]:
+    """Every run of the campaign, ordered by rule, scale factor, seed as in the spec."""
+    template = load_template(spec.template)
+    return [
+        plan_run(spec, template, rule, h, seed)
+        for rule in spec.rule
+        for h in spec.scale_factors
+        for seed in spec.seeds
+    ]

@@ -1,0 +1,234 @@
+"""Read a campaign file into a :class:`CampaignSpec`, or fail with one clear line.
+
+Every failure is a :class:`SpecError` naming the file, the dotted key path (with
+the YAML line where known) and what would be valid.
+"""
+
+from __future__ import annotations
+
+import math
+import typing
+from pathlib import Path
+from typing import Any
+
+import yaml
+from pydantic import BaseModel, ValidationError
+
+from cgscale.errors import SpecError
+from cgscale.spec.models import CampaignSpec
+from cgscale.suggest import did_you_mean
+
+Loc = tuple[str | int, ...]
+
+
+class _UniqueKeyLoader(yaml.SafeLoader):
+    """A SafeLoader that refuses duplicate keys instead of keeping the last one."""
+
+
+def _construct_mapping(loader: _UniqueKeyLoader, node: yaml.MappingNode, deep: bool = False):
+    seen: dict[Any, int] = {}
+    for key_node, _ in node.value:
+        key = loader.construct_object(key_node, deep=deep)
+        if key in seen:
+            raise yaml.constructor.ConstructorError(
+                None,
+                None,
+                f"duplicate key {key!r} (first on line {seen[key] + 1})",
+                key_node.start_mark,
+            )
+        seen[key] = key_node.start_mark.line
+    return loader.construct_mapping(node, deep=deep)
+
+
+_UniqueKeyLoader.add_constructor(
+    yaml.resolver.BaseResolver.DEFAULT_MAPPING_TAG, _construct_mapping
+)
+
+
+def format_loc(loc: Loc) -> str:
+    """``("sample", "radius", "min")`` -> ``sample.radius.min``; list indices in brackets."""
+    text = ""
+    for part in loc:
+        if isinstance(part, int):
+            text += f"[{part}]"
+        else:
+            text += f".{part}" if text else str(part)
+    return text
+
+
+def _line_map(text: str) -> dict[Loc, int]:
+    """1-based line of every key path in the YAML document."""
+    lines: dict[Loc, int] = {}
+    try:
+        root = yaml.compose(text, Loader=yaml.SafeLoader)
+    except yaml.YAMLError:
+        return lines
+
+    def walk(node: yaml.Node, loc: Loc) -> None:
+        if isinstance(node, yaml.MappingNode):
+            for key_node, value_node in node.value:
+                child = (*loc, str(key_node.value))
+                lines[child] = key_node.start_mark.line + 1
+                walk(value_node, child)
+        elif isinstance(node, yaml.SequenceNode):
+            for index, item in enumerate(node.value):
+                child = (*loc, index)
+                lines[child] = item.start_mark.line + 1
+                walk(item, child)
+
+    if root is not None:
+        walk(root, ())
+    return lines
+
+
+def _model_fields_at(loc: Loc) -> list[str]:
+    """The valid keys of the section at ``loc`` (for 'did you mean')."""
+    model: type[BaseModel] = CampaignSpec
+    for part in loc:
+        if not isinstance(part, str) or part not in model.model_fields:
+            return []
+        annotation = model.model_fields[part].annotation
+        candidates = [annotation, *typing.get_args(annotation)]
+        nested = [c for c in candidates if isinstance(c, type) and issubclass(c, BaseModel)]
+        if not nested:
+            return []
+        model = nested[0]
+    return list(model.model_fields)
+
+
+def _clean_message(error: dict[str, Any]) -> str:
+    message = str(error.get("msg", "invalid value"))
+    for prefix in ("Value error, ", "Assertion failed, "):
+        if message.startswith(prefix):
+            message = message[len(prefix) :]
+    return message
+
+
+def _describe(error: dict[str, Any]) -> tuple[Loc, str]:
+    """Key path and one-sentence problem for one pydantic error."""
+    loc: Loc = tuple(p for p in error["loc"] if not (isinstance(p, str) and "[" in p))
+    kind = error["type"]
+    if kind == "extra_forbidden":
+        valid = _model_fields_at(loc[:-1])
+        hint = did_you_mean(str(loc[-1]), valid)
+        return loc, f"unknown key{hint}; valid keys here: {', '.join(valid)}"
+    if kind == "missing":
+        return loc, "required key is missing"
+    if kind == "literal_error" or kind == "enum":
+        expected = error.get("ctx", {}).get("expected", "")
+        return loc, f"{error.get('input')!r} is not valid; expected {expected}"
+    message = _clean_message(error)
+    if "input" in error and kind not in ("value_error",) and not isinstance(error["input"], dict):
+        message = f"{message} (got {error['input']!r})"
+    return loc, message
+
+
+def _check_consistency(spec: CampaignSpec) -> tuple[Loc, str] | None:
+    """Checks across keys, after each key is valid on its own."""
+    from cgscale.deck.templates import template_names
+    from cgscale.scaling.rules import rule_names
+
+    for index, h in enumerate(spec.scale_factors):
+        if not math.isfinite(h) or h <= 0:
+            return ("scale_factors", index), f"a scale factor must be finite and > 0, got {h}"
+    seen: dict[float, int] = {}
+    for index, h in enumerate(spec.scale_factors):
+        if h in seen:
+            return ("scale_factors", index), f"duplicate scale factor {h:g} (also at [{seen[h]}])"
+        seen[h] = index
+    seen_seeds: dict[int, int] = {}
+    for index, seed in enumerate(spec.seeds):
+        if seed in seen_seeds:
+            return ("seeds", index), f"duplicate seed {seed} (also at [{seen_seeds[seed]}])"
+        seen_seeds[seed] = index
+    rules = rule_names()
+    seen_rules: set[str] = set()
+    for index, rule in enumerate(spec.rule):
+        loc: Loc = ("rule", index) if len(spec.rule) > 1 else ("rule",)
+        if rule not in rules:
+            return loc, f"unknown rule {rule!r}{did_you_mean(rule, rules)}; valid: {', '.join(rules)}"
+        if rule in seen_rules:
+            return loc, f"duplicate rule {rule!r}"
+        seen_rules.add(rule)
+    templates = template_names()
+    if spec.template not in templates:
+        hint = did_you_mean(spec.template, templates)
+        return ("template",), (
+            f"unknown template {spec.template!r}{hint}; valid: {', '.join(templates)}"
+        )
+    radius = spec.sample.radius
+    if radius.min > radius.max:
+        return ("sample", "radius", "min"), (
+            f"min radius {radius.min:g} m is larger than max radius {radius.max:g} m"
+        )
+    if radius.mean is not None and not radius.min <= radius.mean <= radius.max:
+        return ("sample", "radius", "mean"), (
+            f"mean {radius.mean:g} m must lie in [min, max] = [{radius.min:g}, {radius.max:g}] m"
+        )
+    if radius.distribution == "uniform" and (radius.mean is not None or radius.std is not None):
+        key = "mean" if radius.mean is not None else "std"
+        return ("sample", "radius", key), "only a gaussian distribution takes mean and std"
+    if 2 * radius.max > min(spec.sample.width, spec.sample.height):
+        return ("sample", "radius", "max"), (
+            f"a particle of diameter {2 * radius.max:g} m does not fit in the "
+            f"{spec.sample.width:g} m x {spec.sample.height:g} m sample"
+        )
+    low, high = spec.analysis.strain_window
+    strain = spec.loading.max_axial_strain
+    if not (0 <= low < high <= strain):
+        return ("analysis", "strain_window"), (
+            f"[{low:g}, {high:g}] must satisfy 0 <= start < end <= "
+            f"loading.max_axial_strain = {strain:g}"
+        )
+    counts = spec.analysis.sample_counts
+    if len(set(counts)) != len(counts):
+        return ("analysis", "sample_counts"), f"duplicate sample counts in {counts}"
+    return None
+
+
+def load_campaign(path: str | Path) -> CampaignSpec:
+    """Read, parse and validate a campaign file."""
+    path = Path(path)
+    if not path.exists():
+        raise SpecError(path, "", "no such file")
+    if path.is_dir():
+        raise SpecError(path, "", "is a directory, expected a campaign YAML file")
+    try:
+        text = path.read_text(encoding="utf-8")
+    except (OSError, UnicodeDecodeError) as exc:
+        raise SpecError(path, "", f"cannot be read as UTF-8 text ({exc})") from None
+    return parse_campaign(text, path)
+
+
+def parse_campaign(text: str, path: str | Path = "<string>") -> CampaignSpec:
+    """Validate a campaign given as YAML text; ``path`` is used in messages only."""
+    try:
+        raw = yaml.load(text, Loader=_UniqueKeyLoader)  # noqa: S506 (a SafeLoader subclass)
+    except yaml.YAMLError as exc:
+        mark = getattr(exc, "problem_mark", None)
+        where = f"line {mark.line + 1}: " if mark is not None else ""
+        problem = getattr(exc, "problem", None) or str(exc).splitlines()[0]
+        raise SpecError(path, "", f"not valid YAML: {where}{problem}") from None
+    if raw is None:
+        raise SpecError(path, "", "the file is empty; expected a campaign mapping (see README)")
+    if not isinstance(raw, dict):
+        raise SpecError(
+            path, "", f"expected a mapping of campaign keys, got a YAML {type(raw).__name__}"
+        )
+    lines = _line_map(text)
+    try:
+        spec = CampaignSpec.model_validate(raw)
+    except ValidationError as exc:
+        loc, problem = _describe(exc.errors()[0])
+        raise _error(path, loc, problem, lines) from None
+    problem_at = _check_consistency(spec)
+    if problem_at is not None:
+        loc, problem = problem_at
+        raise _error(path, loc, problem, lines)
+    return spec
+
+
+def _error(path: str | Path, loc: Loc, problem: str, lines: dict[Loc, int]) -> SpecError:
+    line = next((lines[loc[:n]] for n in range(len(loc), 0, -1) if loc[:n] in lines), None)
+    where = f"{path}:{line}" if line is not None else str(path)
+    return SpecError(where, format_loc(loc), problem)
