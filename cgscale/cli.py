@@ -84,7 +84,11 @@ def rules(
                         "citation": r.citation,
                         "reading": r.reading,
                         "base": {k: str(v) for k, v in r.base_declared.items()},
-                        "exponents": {"L": str(r.base.L), "rho": str(r.base.rho), "T": str(r.base.T)},
+                        "exponents": {
+                            "L": str(r.base.L),
+                            "rho": str(r.base.rho),
+                            "T": str(r.base.T),
+                        },
                         "overrides": {k: str(v) for k, v in r.overrides.items()},
                     }
                     for r in found.values()
@@ -111,7 +115,8 @@ def scale(
     rule: Annotated[str, typer.Option("--rule", help="Rule name (see `cgscale rules`).")],
     factor: Annotated[float, typer.Option("--factor", help="Scale factor h > 0.")],
     plane: Annotated[
-        bool, typer.Option("--plane", help="2D convention: extensive quantities per unit thickness.")
+        bool,
+        typer.Option("--plane", help="2D convention: extensive quantities per unit thickness."),
     ] = False,
     unit: Annotated[
         str | None, typer.Option("--unit", help="Print only the factor of this unit's dimension.")
@@ -150,9 +155,7 @@ def scale(
             return
         factors = scale_table(chosen, factor, plane=plane)
     if as_json:
-        _print_json(
-            {"rule": chosen.name, "factor": factor, "plane": plane, "quantities": factors}
-        )
+        _print_json({"rule": chosen.name, "factor": factor, "plane": plane, "quantities": factors})
         return
     kinds = catalogue()
     convention = "plane (per unit thickness)" if plane else "3D"
@@ -274,7 +277,9 @@ def pack(
         if not math.isfinite(factor) or factor <= 0:
             raise SpecError("command line", "--factor", f"must be finite and > 0, got {factor}")
         if r_lo > r_hi:
-            raise SpecError("command line", "--rmin", f"{r_lo:g} m is larger than --rmax {r_hi:g} m")
+            raise SpecError(
+                "command line", "--rmin", f"{r_lo:g} m is larger than --rmax {r_hi:g} m"
+            )
         if mode not in {m.value for m in Mode}:
             raise UnknownNameError("mode", mode, [m.value for m in Mode])
         if distribution not in ("gaussian", "uniform"):

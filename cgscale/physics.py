@@ -9,7 +9,9 @@ def shear_modulus(youngs_modulus: float, poisson_ratio: float) -> float:
     return youngs_modulus / (2.0 * (1.0 + poisson_ratio))
 
 
-def rayleigh_time(radius: float, density: float, youngs_modulus: float, poisson_ratio: float) -> float:
+def rayleigh_time(
+    radius: float, density: float, youngs_modulus: float, poisson_ratio: float
+) -> float:
     """Rayleigh wave time of a sphere, T_R = pi R sqrt(rho / G) / (0.1631 nu + 0.8766)."""
     g = shear_modulus(youngs_modulus, poisson_ratio)
     return math.pi * radius * math.sqrt(density / g) / (0.1631 * poisson_ratio + 0.8766)

@@ -103,6 +103,13 @@ def parse_quantity(text: object, expected: Dimension | str, *, key: str = "") ->
         if not math.isfinite(value):
             raise UnitError(str(text), "must be finite")
         return value
+    if isinstance(text, str):
+        try:  # YAML reads 1e8 (no dot) as a string: a bare number is still SI
+            number: float | None = float(text)
+        except ValueError:
+            number = None
+        if number is not None:
+            return parse_quantity(number, want)
     if not isinstance(text, str):
         raise UnitError(
             str(text), f"expected a number or a string with a unit, got {type(text).__name__}"

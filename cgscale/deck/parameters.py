@@ -30,7 +30,9 @@ def _transit_time(spec: CampaignSpec) -> float:
 
 def _timestep(spec: CampaignSpec) -> float:
     m = spec.material
-    t_r = physics.rayleigh_time(spec.sample.radius.min, m.density, m.youngs_modulus, m.poisson_ratio)
+    t_r = physics.rayleigh_time(
+        spec.sample.radius.min, m.density, m.youngs_modulus, m.poisson_ratio
+    )
     return spec.numerics.timestep_fraction * t_r
 
 
@@ -50,10 +52,12 @@ DERIVED: dict[str, Callable[[CampaignSpec], float]] = {
     "timestep": _timestep,
     "radius_mean": _radius_mean,
     "radius_std": _radius_std,
-    "growth_duration": lambda s: s.consolidation.growth_duration
-    or GROWTH_TRANSITS * _transit_time(s),
-    "consolidation_max_duration": lambda s: s.consolidation.max_duration
-    or CONSOLIDATION_TRANSITS * _transit_time(s),
+    "growth_duration": lambda s: (
+        s.consolidation.growth_duration or GROWTH_TRANSITS * _transit_time(s)
+    ),
+    "consolidation_max_duration": lambda s: (
+        s.consolidation.max_duration or CONSOLIDATION_TRANSITS * _transit_time(s)
+    ),
     "loading_duration": lambda s: s.loading.max_axial_strain / s.loading.axial_strain_rate,
 }
 

@@ -98,7 +98,7 @@ def _parse_declaration(name: str, entry: object, where: str) -> tuple[ParameterD
 
 
 @lru_cache(maxsize=16)
-def _load(path: Path) -> Template:
+def _load(path: Path, digest: str) -> Template:
     where = str(path / "template.yaml")
     try:
         raw = yaml.safe_load((path / "template.yaml").read_text(encoding="utf-8"))
@@ -117,7 +117,7 @@ def _load(path: Path) -> Template:
         declarations=declarations,
         sources=sources,
         force_measures=dict(raw.get("force_measures") or {}),
-        content_hash=content_hash(path),
+        content_hash=digest,
     )
 
 
@@ -125,4 +125,5 @@ def load_template(name: str) -> Template:
     names = template_names()
     if name not in names:
         raise UnknownNameError("template", name, names)
-    return _load(templates_dir() / name)
+    path = templates_dir() / name
+    return _load(path, content_hash(path))

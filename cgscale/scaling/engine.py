@@ -97,7 +97,9 @@ def scale_parameters(
         )
     missing = sorted(set(declarations) - set(values))
     if missing:
-        raise TemplateError(template, f"declared parameter(s) without a value: {', '.join(missing)}")
+        raise TemplateError(
+            template, f"declared parameter(s) without a value: {', '.join(missing)}"
+        )
     return {
         name: float(values[name]) * declarations[name].factor(rule, h, Mode(mode))
         for name in declarations

@@ -89,9 +89,7 @@ class Rule:
 
     def exponent_of_dimension(self, dimension: Dimension) -> Fraction:
         """The exponent of h for a quantity known only by its dimension (no overrides)."""
-        return (
-            dimension.L * self.base.L + dimension.rho * self.base.rho + dimension.T * self.base.T
-        )
+        return dimension.L * self.base.L + dimension.rho * self.base.rho + dimension.T * self.base.T
 
     def exponent(self, name: str, *, plane: bool = False) -> Fraction:
         """The exponent of h for a named quantity, overrides applied."""

@@ -40,9 +40,7 @@ def _construct_mapping(loader: _UniqueKeyLoader, node: yaml.MappingNode, deep: b
     return loader.construct_mapping(node, deep=deep)
 
 
-_UniqueKeyLoader.add_constructor(
-    yaml.resolver.BaseResolver.DEFAULT_MAPPING_TAG, _construct_mapping
-)
+_UniqueKeyLoader.add_constructor(yaml.resolver.BaseResolver.DEFAULT_MAPPING_TAG, _construct_mapping)
 
 
 def format_loc(loc: Loc) -> str:
@@ -146,7 +144,10 @@ def _check_consistency(spec: CampaignSpec) -> tuple[Loc, str] | None:
     for index, rule in enumerate(spec.rule):
         loc: Loc = ("rule", index) if len(spec.rule) > 1 else ("rule",)
         if rule not in rules:
-            return loc, f"unknown rule {rule!r}{did_you_mean(rule, rules)}; valid: {', '.join(rules)}"
+            return (
+                loc,
+                f"unknown rule {rule!r}{did_you_mean(rule, rules)}; valid: {', '.join(rules)}",
+            )
         if rule in seen_rules:
             return loc, f"duplicate rule {rule!r}"
         seen_rules.add(rule)
@@ -203,7 +204,7 @@ def load_campaign(path: str | Path) -> CampaignSpec:
 def parse_campaign(text: str, path: str | Path = "<string>") -> CampaignSpec:
     """Validate a campaign given as YAML text; ``path`` is used in messages only."""
     try:
-        raw = yaml.load(text, Loader=_UniqueKeyLoader)  # noqa: S506 (a SafeLoader subclass)
+        raw = yaml.load(text, Loader=_UniqueKeyLoader)
     except yaml.YAMLError as exc:
         mark = getattr(exc, "problem_mark", None)
         where = f"line {mark.line + 1}: " if mark is not None else ""
@@ -219,7 +220,10 @@ def parse_campaign(text: str, path: str | Path = "<string>") -> CampaignSpec:
     try:
         spec = CampaignSpec.model_validate(raw)
     except ValidationError as exc:
-        loc, problem = _describe(exc.errors()[0])
+        errors = exc.errors()
+        # A misspelt key also makes the right one "missing": report the misspelling.
+        errors.sort(key=lambda e: e["type"] != "extra_forbidden")
+        loc, problem = _describe(errors[0])
         raise _error(path, loc, problem, lines) from None
     problem_at = _check_consistency(spec)
     if problem_at is not None:

@@ -34,6 +34,8 @@ def _seeds(value: object) -> object:
         if value < 1:
             raise ValueError(f"a seed count must be >= 1, got {value}")
         return list(range(value))
+    if not isinstance(value, list):
+        raise ValueError(f"expected a count (integer >= 1) or a list of integers, got {value!r}")
     return value
 
 
@@ -121,7 +123,9 @@ class CampaignSpec(_Section):
     template: str
     mode: Mode
     rule: Annotated[list[str], BeforeValidator(_as_list), Field(min_length=1)]
-    scale_factors: Annotated[list[Annotated[float, Field(allow_inf_nan=False)]], Field(min_length=1)]
+    scale_factors: Annotated[
+        list[Annotated[float, Field(allow_inf_nan=False)]], Field(min_length=1)
+    ]
     seeds: Annotated[
         list[Annotated[StrictInt, Field(ge=0)]], BeforeValidator(_seeds), Field(min_length=1)
     ]

@@ -1,0 +1,21 @@
+# The two commands of the README's quick start. Both install what is missing first.
+.PHONY: setup demo test lint bench
+
+VENV := .venv
+CGSCALE := $(VENV)/bin/cgscale
+
+setup:
+	@bash scripts/setup.sh
+
+demo: setup
+	$(CGSCALE) expand campaigns/smoke.yaml
+
+test: setup
+	$(VENV)/bin/python -m pytest -q
+	$(VENV)/bin/ruff check cgscale tests bench
+
+lint: setup
+	$(VENV)/bin/ruff check cgscale tests bench
+
+bench: setup
+	$(VENV)/bin/python bench/bench_packing.py

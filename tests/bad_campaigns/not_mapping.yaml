@@ -1,0 +1,4 @@
+# expect-key: 
+# expect-text: expected a mapping
+- campaign
+- smoke

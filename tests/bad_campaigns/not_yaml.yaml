@@ -1,0 +1,4 @@
+# expect-key: 
+# expect-text: not valid YAML
+campaign: [smoke
+rule: exact

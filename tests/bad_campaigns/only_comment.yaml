@@ -1,0 +1,3 @@
+# expect-key: 
+# expect-text: empty
+# nothing here
