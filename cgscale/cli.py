@@ -16,6 +16,7 @@ from typing import Annotated, Any
 
 import typer
 from rich.console import Console
+from rich.markup import escape
 from rich.table import Table
 from rich.text import Text
 
@@ -41,7 +42,7 @@ def reporting() -> Iterator[None]:
         yield
     except CgscaleError as exc:
         message = " ".join(str(exc).split())
-        stderr.print(f"[red]error:[/red] {message}", markup=True, highlight=False)
+        stderr.print(f"[red]error:[/red] {escape(message)}", markup=True, highlight=False)
         raise typer.Exit(exc.exit_code) from None
 
 
@@ -102,10 +103,10 @@ def rules(
     for r in found.values():
         overrides = ", ".join(f"{k} {v}" for k, v in r.overrides.items()) or "-"
         table.add_row(
-            f"{r.name}\n{r.title}",
-            f"{r.base.L}, {r.base.rho}, {r.base.T}",
-            overrides,
-            r.citation,
+            Text(f"{r.name}\n{r.title}"),
+            Text(f"{r.base.L}, {r.base.rho}, {r.base.T}"),
+            Text(overrides),
+            Text(r.citation),
         )
     stdout.print(table)
 
@@ -191,9 +192,12 @@ def expand(
     for plan in plans:
         if not plan.quasi_static:
             stderr.print(
-                f"[yellow]warning:[/yellow] run {plan.run_id} (h = {plan.factor:g}, seed "
-                f"{plan.seed}): inertial number {plan.inertial_number:.2e} > "
-                f"{QUASI_STATIC_LIMIT:g}, the loading is not quasi-static",
+                "[yellow]warning:[/yellow] "
+                + escape(
+                    f"run {plan.run_id} (h = {plan.factor:g}, seed "
+                    f"{plan.seed}): inertial number {plan.inertial_number:.2e} > "
+                    f"{QUASI_STATIC_LIMIT:g}, the loading is not quasi-static"
+                ),
                 highlight=False,
             )
     if as_json:
