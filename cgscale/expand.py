@@ -11,12 +11,11 @@ from __future__ import annotations
 
 import hashlib
 import json
-import math
 from dataclasses import dataclass, field
 from typing import Any
 
 from cgscale import physics
-from cgscale.deck.parameters import base_values
+from cgscale.deck.parameters import base_values, step_plan
 from cgscale.deck.templates import Template, load_template
 from cgscale.packing import RadiusDistribution, expected_count
 from cgscale.scaling.engine import Mode, scale_parameters
@@ -37,11 +36,6 @@ def canonical_json(data: Any) -> str:
 
 def run_id_of(statepoint: dict[str, Any]) -> str:
     return hashlib.sha256(canonical_json(statepoint).encode()).hexdigest()[:RUN_ID_LENGTH]
-
-
-def _steps(duration: float, timestep: float) -> int:
-    """Whole steps covering ``duration``; exact multiples are not rounded up by noise."""
-    return max(1, math.ceil(duration / timestep * (1.0 - 1e-12)))
 
 
 @dataclass(frozen=True)
@@ -118,11 +112,7 @@ def plan_run(
         "parameters": params,
     }
     dt = params["timestep"]
-    steps = {
-        "growth": _steps(params["growth_duration"], dt),
-        "consolidation_max": _steps(params["consolidation_max_duration"], dt),
-        "loading": _steps(params["loading_duration"], dt),
-    }
+    steps = step_plan(params)
     mean_diameter = 2.0 * params["radius_mean"]
     inertial = physics.inertial_number(
         params["axial_strain_rate"], mean_diameter, params["density"], params["confining_stress"]

@@ -122,7 +122,7 @@ def test_expand_json(smoke_path: Path) -> None:
     run = data["runs"][0]
     for key in ("run_id", "factor", "seed", "liggghts_seed", "n_particles", "timestep", "steps"):
         assert key in run
-    assert set(run["steps"]) == {"growth", "consolidation_max", "loading"}
+    assert {"growth", "consolidation_max", "loading", "thermo", "dump"} <= set(run["steps"])
     assert run["inertial_number"] < 1e-3
 
 

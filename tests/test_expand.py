@@ -98,18 +98,26 @@ def test_timestep_and_steps_from_physics(smoke) -> None:
     assert t_r == pytest.approx(5.6e-4, rel=0.02)  # the notes' figure
     h1 = plans[0]
     assert h1.timestep == pytest.approx(0.1 * t_r, rel=1e-12)
-    assert h1.steps["loading"] == math.ceil((0.01 / 0.01) / h1.timestep)
+    steps = h1.steps
+    # thermo every 1e-4 of strain, dumps every 5e-4, loading to 0.01 in whole dump intervals
+    assert steps["thermo"] == math.ceil(1e-4 / 0.01 / h1.timestep)
+    assert steps["dump"] % steps["thermo"] == 0 and steps["loading"] % steps["dump"] == 0
+    final_strain = steps["loading"] * h1.timestep * 0.01
+    assert 0.01 <= final_strain < 0.01 + steps["dump"] * h1.timestep * 0.01
+    assert steps["growth"] == 5 * steps["growth_chunk"] and steps["growth_chunk"] % 10 == 0
+    assert steps["consolidation_max"] == steps["check"] * steps["check_max"]
     h2 = plans[3]
     assert h2.timestep == pytest.approx(2 * h1.timestep, rel=1e-12)
-    # coarse graining: the same physical loading in half the steps
-    assert h2.steps["loading"] == pytest.approx(h1.steps["loading"] / 2, abs=1)
+    # coarse graining: the same physical loading in about half the steps
+    assert h2.steps["loading"] == pytest.approx(h1.steps["loading"] / 2, rel=0.02)
 
 
 def test_exact_mode_same_steps_and_particles(smoke_text: str) -> None:
     plans = expand(parse_campaign(smoke_text.replace("mode: coarse_grain", "mode: exact")))
     one, two = plans[0], plans[3]
     assert one.n_particles == two.n_particles
-    assert one.steps == two.steps  # "the exact scaling offers no computational cost savings"
+    # "the exact scaling offers no computational cost savings"
+    assert one.steps == two.steps
     assert two.parameters["width"] == 2 * one.parameters["width"]
     assert two.inertial_number == pytest.approx(one.inertial_number, rel=1e-12)
 

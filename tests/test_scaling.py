@@ -222,7 +222,8 @@ def _biaxial_parameters(rule: str, h: float, mode: Mode) -> dict[str, float]:
 
 def _dimension_matrix() -> tuple[list[str], np.ndarray]:
     template = load_template("biaxial2d")
-    names = list(template.declarations)
+    one = _biaxial_parameters("exact", 1.0, Mode.EXACT)
+    names = [n for n in template.declarations if one[n] != 0]  # log of a zero is no group
     dims = [template.declarations[n].dimension for n in names]
     return names, np.array([[float(d.L), float(d.rho), float(d.T)] for d in dims])
 

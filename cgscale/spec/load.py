@@ -181,6 +181,20 @@ def _check_consistency(spec: CampaignSpec) -> tuple[Loc, str] | None:
             f"[{low:g}, {high:g}] must satisfy 0 <= start < end <= "
             f"loading.max_axial_strain = {strain:g}"
         )
+    out = spec.output
+    for key, value in (
+        ("thermo_strain_interval", out.thermo_strain_interval),
+        ("dump_strain_interval", out.dump_strain_interval),
+    ):
+        if value is not None and value > strain:
+            return ("output", key), (
+                f"{value:g} must not exceed loading.max_axial_strain = {strain:g}"
+            )
+    thermo = out.thermo_strain_interval or strain / 100
+    if out.dump_strain_interval is not None and out.dump_strain_interval < thermo:
+        return ("output", "dump_strain_interval"), (
+            f"{out.dump_strain_interval:g} is shorter than the thermo interval {thermo:g}"
+        )
     counts = spec.analysis.sample_counts
     if len(set(counts)) != len(counts):
         return ("analysis", "sample_counts"), f"duplicate sample counts in {counts}"

@@ -76,6 +76,8 @@ class MaterialSpec(_Section):
     poisson_ratio: Annotated[Number, Field(gt=-1, lt=0.5)]
     restitution: Annotated[Number, Field(gt=0, le=1)]
     friction: Annotated[Number, Field(ge=0)]
+    wall_friction: Annotated[Number, Field(ge=0)] = 0.0
+    """Particle-wall friction; 0 (frictionless platens) is the usual choice for a biaxial test."""
 
 
 class LoadingSpec(_Section):
@@ -99,8 +101,19 @@ class ConsolidationSpec(_Section):
     """Default: 200 wave transit times."""
     stress_tolerance: Annotated[Number, Field(gt=0, lt=1)] = 0.02
     """Relative deviation of every wall stress from the confining stress."""
-    kinetic_energy_tolerance: Annotated[Number, Field(gt=0, lt=1)] = 1e-4
-    """Kinetic energy over the work of the confining stress, sigma_c x sample volume."""
+    kinetic_energy_tolerance: Annotated[Number, Field(gt=0, lt=1)] = 0.01
+    """Kinetic energy of the load-bearing particles (>= 2 contacts) over the kinetic energy
+    they would have moving at the loading velocity (strain rate x sample height); 0.01 means
+    an rms velocity below a tenth of the loading velocity."""
+
+
+class OutputSpec(_Section):
+    """Output intervals, in axial strain during loading (and the same time interval before)."""
+
+    thermo_strain_interval: Annotated[Number | None, Field(gt=0)] = None
+    """Default: max_axial_strain / 100."""
+    dump_strain_interval: Annotated[Number | None, Field(gt=0)] = None
+    """Contact-force dump local; default: max_axial_strain / 20."""
 
 
 class AnalysisSpec(_Section):
@@ -136,5 +149,6 @@ class CampaignSpec(_Section):
     loading: LoadingSpec
     numerics: NumericsSpec = NumericsSpec()
     consolidation: ConsolidationSpec = ConsolidationSpec()
+    output: OutputSpec = OutputSpec()
     analysis: AnalysisSpec = AnalysisSpec()
     execution: ExecutionSpec = ExecutionSpec()

@@ -1,0 +1,62 @@
+"""Errors of the dispatch stage: a run directory or its record that cannot be used.
+
+A simulation that fails is *not* an exception: it is a ``FAILED.json`` record and a
+:class:`~cgscale.dispatch.run_one.RunOutcome` with ``status == "failed"``. These errors are
+for problems that stop cgscale from starting or judging a run at all.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+from cgscale.errors import CgscaleError
+
+
+class RunDirError(CgscaleError, ValueError):
+    """A run directory breaks its contract (missing or invalid ``statepoint.json``, no deck)."""
+
+    exit_code = 2
+
+    def __init__(self, path: str | Path, problem: str) -> None:
+        super().__init__(path, problem)
+        self.path = str(path)
+        self.problem = problem
+
+    def __str__(self) -> str:
+        return f"{self.path}: {self.problem}"
+
+
+class RecordError(CgscaleError, ValueError):
+    """A ``DONE.json``/``FAILED.json`` is unreadable, or a ``DONE.json`` no longer matches
+    its run directory. cgscale never overwrites a ``DONE.json``; the message says what to do."""
+
+    def __init__(self, path: str | Path, problem: str) -> None:
+        super().__init__(path, problem)
+        self.path = str(path)
+        self.problem = problem
+
+    def __str__(self) -> str:
+        return f"{self.path}: {self.problem}"
+
+
+class ExecutableError(CgscaleError, FileNotFoundError):
+    """``liggghts``, ``mpirun`` or ``stdbuf`` is not on the PATH."""
+
+    def __init__(self, name: str, hint: str) -> None:
+        super().__init__(name, hint)
+        self.name = name
+        self.hint = hint
+
+    def __str__(self) -> str:
+        return f"{self.name!r} not found on the PATH; {self.hint}"
+
+
+class RunBusyError(CgscaleError, RuntimeError):
+    """Another process is running the same run directory (its lock is held)."""
+
+    def __init__(self, path: str | Path) -> None:
+        super().__init__(path)
+        self.path = str(path)
+
+    def __str__(self) -> str:
+        return f"{self.path}: another cgscale process is running this directory (lock held)"
