@@ -182,24 +182,13 @@ def expand(
     as_json: Annotated[bool, typer.Option("--json", help="Machine-readable output.")] = False,
 ) -> None:
     """Expand a campaign into its run matrix (one row per rule x scale factor x seed)."""
-    from cgscale.expand import QUASI_STATIC_LIMIT
     from cgscale.expand import expand as expand_runs
     from cgscale.spec.load import load_campaign
 
     with reporting():
         spec = load_campaign(campaign)
         plans = expand_runs(spec)
-    for plan in plans:
-        if not plan.quasi_static:
-            stderr.print(
-                "[yellow]warning:[/yellow] "
-                + escape(
-                    f"run {plan.run_id} (h = {plan.factor:g}, seed "
-                    f"{plan.seed}): inertial number {plan.inertial_number:.2e} > "
-                    f"{QUASI_STATIC_LIMIT:g}, the loading is not quasi-static"
-                ),
-                highlight=False,
-            )
+    _warn_not_quasi_static(plans)
     if as_json:
         _print_json(
             {
@@ -211,6 +200,26 @@ def expand(
             }
         )
         return
+    _expand_table(spec, plans)
+
+
+def _warn_not_quasi_static(plans: list[Any]) -> None:
+    from cgscale.expand import QUASI_STATIC_LIMIT
+
+    for plan in plans:
+        if not plan.quasi_static:
+            stderr.print(
+                "[yellow]warning:[/yellow] "
+                + escape(
+                    f"run {plan.run_id} (h = {plan.factor:g}, seed "
+                    f"{plan.seed}): inertial number {plan.inertial_number:.2e} > "
+                    f"{QUASI_STATIC_LIMIT:g}, the loading is not quasi-static"
+                ),
+                highlight=False,
+            )
+
+
+def _expand_table(spec: Any, plans: list[Any]) -> None:
     table = Table(title=f"campaign {spec.campaign}: {len(plans)} runs ({spec.mode.value})")
     columns = ["run id", "rule", "h", "seed", "LIGGGHTS seed", "particles", "dt [s]"]
     columns += ["growth", "consol. max", "loading", "inertial no."]
@@ -232,6 +241,29 @@ def expand(
             f"{p.inertial_number:.2e}",
         )
     stdout.print(table)
+
+
+@app.command()
+def render(
+    campaign: Annotated[Path, typer.Argument(help="Campaign YAML file.")],
+    out: Annotated[Path, typer.Option("--out", help="Output directory.")] = Path("runs"),
+) -> None:
+    """Render every run's deck, walls and data file into OUT/<campaign>/runs/<run_id>/."""
+    from cgscale.deck.render import render_campaign
+    from cgscale.spec.load import load_campaign
+
+    with reporting():
+        spec = load_campaign(campaign)
+        rendered = render_campaign(spec, out)
+    _warn_not_quasi_static([r.plan for r in rendered])
+    fresh = sum(r.written for r in rendered)
+    kept = len(rendered) - fresh
+    typer.echo(
+        f"{out / spec.campaign}: {len(rendered)} runs rendered"
+        + (f" ({kept} finished runs left untouched)" if kept else "")
+    )
+    for r in rendered:
+        typer.echo(f"  {r.run_dir}  h={r.plan.factor:g} seed={r.plan.seed}")
 
 
 @app.command()

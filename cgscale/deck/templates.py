@@ -49,6 +49,8 @@ class Template:
     sources: dict[str, str]
     force_measures: dict[str, dict[str, object]]
     content_hash: str
+    deck: str
+    completion: dict[str, str]
 
     def files(self) -> list[Path]:
         return _template_files(self.path)
@@ -106,6 +108,8 @@ def _load(path: Path, digest: str) -> Template:
         raise TemplateError(where, f"cannot read ({exc})") from None
     if not isinstance(raw, dict) or not isinstance(raw.get("parameters"), dict):
         raise TemplateError(where, "expected a mapping with a 'parameters' mapping")
+    if not raw.get("deck") or not (path / f"{raw['deck']}.j2").is_file():
+        raise TemplateError(where, "'deck' must name the deck, rendered from <deck>.j2")
     declarations: dict[str, ParameterDecl] = {}
     sources: dict[str, str] = {}
     for name, entry in raw["parameters"].items():
@@ -118,6 +122,8 @@ def _load(path: Path, digest: str) -> Template:
         sources=sources,
         force_measures=dict(raw.get("force_measures") or {}),
         content_hash=digest,
+        deck=str(raw.get("deck") or ""),
+        completion={str(k): str(v) for k, v in dict(raw.get("completion") or {}).items()},
     )
 
 

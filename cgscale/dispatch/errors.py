@@ -60,3 +60,16 @@ class RunBusyError(CgscaleError, RuntimeError):
 
     def __str__(self) -> str:
         return f"{self.path}: another cgscale process is running this directory (lock held)"
+
+
+class DispatchError(CgscaleError, ValueError):
+    """An invalid dispatch setting (``mpi_ranks < 1``, a non-positive timeout)."""
+
+    exit_code = 2
+
+    def __init__(self, problem: str) -> None:
+        super().__init__(problem)
+        self.problem = problem
+
+    def __str__(self) -> str:
+        return self.problem

@@ -13,6 +13,12 @@ description: >-
   consolidation to the confining stress, then axial loading at a constant strain
   rate with servo-controlled lateral walls.
 
+# The deck rendered from in.biaxial2d.j2 (every *.j2 not starting with _ is rendered to
+# the run directory under its name without .j2), and the marker its screen must show for
+# a run to count as complete.
+deck: in.biaxial2d
+completion: {marker: loading_done}
+
 # The force measures the deck reports, and the quantity (and convention) whose
 # factor gives their theory value.
 force_measures:

@@ -1,0 +1,243 @@
+"""Render runs: packing, deck, walls and data file into ``DIR/<campaign>/runs/<run_id>/``.
+
+Every ``*.j2`` file of the template folder not starting with ``_`` is rendered with
+Jinja (StrictUndefined) to the run directory under its name without ``.j2``. The
+context is:
+
+- ``p``: the run's scaled parameters, exactly the ones ``template.yaml`` declares;
+- ``steps``: step counts from the scaled durations and time step;
+- ``run``: run id, rule, mode, factor, seeds;
+- ``particles``: ``(x, y, initial diameter)`` of every particle;
+- ``plate(origin, along, across, length, width)``: triangles of a rectangular wall.
+
+A run directory holding a ``DONE.json`` is never written to again.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import os
+import tempfile
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import jinja2
+
+from cgscale import __version__
+from cgscale.deck.parameters import base_values
+from cgscale.deck.templates import Template, load_template
+from cgscale.errors import TemplateError
+from cgscale.expand import RunPlan, expand
+from cgscale.packing import Packing, RadiusDistribution, generate_packing, packing_summary
+from cgscale.scaling.engine import Mode
+from cgscale.scaling.rules import get_rule
+from cgscale.spec.models import CampaignSpec
+
+#: Wall plates are split into segments no longer than this many times their depth,
+#: keeping triangle angles far from LIGGGHTS's 0.5 degree warning.
+PLATE_MAX_ASPECT = 5.0
+
+
+def plate(
+    origin: list[float], along: list[float], across: list[float], length: float, width: float
+) -> list[tuple[list[float], list[list[float]]]]:
+    """Triangles ``(normal, corners)`` of the rectangle origin + s along + w across."""
+    n_seg = max(1, math.ceil(length / (PLATE_MAX_ASPECT * width)))
+    normal = [
+        along[1] * across[2] - along[2] * across[1],
+        along[2] * across[0] - along[0] * across[2],
+        along[0] * across[1] - along[1] * across[0],
+    ]
+    triangles = []
+    for k in range(n_seg):
+        s0, s1 = length * k / n_seg, length * (k + 1) / n_seg
+        a = [origin[i] + s0 * along[i] for i in range(3)]
+        b = [origin[i] + s1 * along[i] for i in range(3)]
+        c = [b[i] + width * across[i] for i in range(3)]
+        d = [a[i] + width * across[i] for i in range(3)]
+        triangles += [(normal, [a, b, c]), (normal, [a, c, d])]
+    return triangles
+
+
+def environment(template: Template) -> jinja2.Environment:
+    """The one Jinja environment: strict, no autoescape, globals registered here."""
+    env = jinja2.Environment(
+        loader=jinja2.FileSystemLoader(str(template.path)),
+        undefined=jinja2.StrictUndefined,
+        keep_trailing_newline=True,
+        autoescape=False,
+    )
+    env.globals["plate"] = plate
+    return env
+
+
+def make_packing(spec: CampaignSpec, plan: RunPlan) -> Packing:
+    """The run's packing. In mode exact: the h = 1 packing with every length times lambda_L."""
+    r = spec.sample.radius
+    p = plan.parameters
+    if plan.mode == Mode.EXACT.value:
+        template = load_template(spec.template)
+        base = base_values(spec, template)
+        dist = RadiusDistribution(
+            kind=r.distribution,
+            rmin=base["radius_min"],
+            rmax=base["radius_max"],
+            mean=base["radius_mean"],
+            std=base["radius_std"],
+        )
+        one = generate_packing(
+            base["width"], base["height"], base["porosity"], dist, plan.packing_seed
+        )
+        return one.scaled(get_rule(plan.rule).factor("length", plan.factor))
+    dist = RadiusDistribution(
+        kind=r.distribution,
+        rmin=p["radius_min"],
+        rmax=p["radius_max"],
+        mean=p["radius_mean"],
+        std=p["radius_std"],
+    )
+    return generate_packing(p["width"], p["height"], p["porosity"], dist, plan.packing_seed)
+
+
+def _check_numerics(plan: RunPlan, template: Template) -> None:
+    p = plan.parameters
+    limit = p["neighbor_skin"] / (2.0 * p["timestep"])
+    if p["servo_velocity"] >= limit:
+        raise TemplateError(
+            template.name,
+            f"run {plan.run_id}: servo velocity {p['servo_velocity']:.3g} m/s must stay below "
+            f"skin / (2 dt) = {limit:.3g} m/s (LIGGGHTS refuses it); lower the confining "
+            "stress or the time step",
+        )
+
+
+def render_context(plan: RunPlan, packing: Packing) -> dict[str, Any]:
+    growth = plan.parameters["growth_ratio"]
+    g = packing.growth_ratio
+    if not math.isclose(growth * g, 1.0, rel_tol=1e-9):
+        raise TemplateError(
+            "biaxial2d", f"growth ratio {growth} does not undo the packing's {g} (1/g expected)"
+        )
+    particles = [
+        (float(x), float(y), float(2.0 * r * g))
+        for x, y, r in zip(packing.x, packing.y, packing.r, strict=True)
+    ]
+    return {
+        "p": dict(plan.parameters),
+        "steps": dict(plan.steps),
+        "run": {
+            "run_id": plan.run_id,
+            "rule": plan.rule,
+            "mode": plan.mode,
+            "factor": plan.factor,
+            "seed": plan.seed,
+            "liggghts_seed": plan.liggghts_seed,
+            "packing_seed": plan.packing_seed,
+        },
+        "particles": particles,
+    }
+
+
+def render_files(template: Template, context: dict[str, Any]) -> dict[str, str]:
+    """Every rendered file's name and text; an unset or undeclared variable is an error."""
+    env = environment(template)
+    out: dict[str, str] = {}
+    for source in sorted(template.path.glob("*.j2")):
+        if source.name.startswith("_"):
+            continue
+        try:
+            out[source.name.removesuffix(".j2")] = env.get_template(source.name).render(context)
+        except jinja2.UndefinedError as exc:
+            raise TemplateError(
+                template.name,
+                f"{source.name}: {exc} (every deck parameter must be declared in template.yaml)",
+            ) from None
+        except jinja2.TemplateError as exc:
+            where = f"{source.name}:{getattr(exc, 'lineno', '?')}"
+            raise TemplateError(template.name, f"{where}: {exc}") from None
+    return out
+
+
+def write_atomic(path: Path, text: str) -> None:
+    """Write through a temporary file in the same directory, then rename."""
+    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
+    try:
+        with os.fdopen(fd, "w", encoding="utf-8") as handle:
+            handle.write(text)
+            handle.flush()
+            os.fsync(handle.fileno())
+        os.chmod(tmp, 0o644)
+        os.replace(tmp, path)
+    except BaseException:
+        Path(tmp).unlink(missing_ok=True)
+        raise
+
+
+def statepoint_record(
+    spec: CampaignSpec, plan: RunPlan, template: Template, packing: Packing
+) -> dict[str, Any]:
+    """What ``statepoint.json`` holds: the hashed identity and everything derived from it."""
+    return {
+        "run_id": plan.run_id,
+        "campaign": spec.campaign,
+        "cgscale_version": __version__,
+        "deck": template.deck,
+        "completion": dict(template.completion),
+        "statepoint": plan.statepoint,
+        **{k: v for k, v in plan.to_json().items() if k != "run_id"},
+        "expected_particles": plan.n_particles,
+        "n_particles": packing.n_particles,
+        "quasi_static": plan.quasi_static,
+        "packing": {
+            **packing_summary(packing, 0.0),
+            "growth_ratio": packing.growth_ratio,
+            "width": packing.width,
+            "height": packing.height,
+        },
+        "force_measures": template.force_measures,
+    }
+
+
+@dataclass(frozen=True)
+class Rendered:
+    plan: RunPlan
+    run_dir: Path
+    written: bool
+    """False when the run directory already held a DONE.json and was left alone."""
+
+
+def render_run(spec: CampaignSpec, plan: RunPlan, run_dir: Path) -> Rendered:
+    """Render one run into ``run_dir`` (created); a finished run is left untouched."""
+    if (run_dir / "DONE.json").exists():
+        return Rendered(plan, run_dir, written=False)
+    template = load_template(spec.template)
+    _check_numerics(plan, template)
+    packing = make_packing(spec, plan)
+    files = render_files(template, render_context(plan, packing))
+    run_dir.mkdir(parents=True, exist_ok=True)
+    for name, text in files.items():
+        write_atomic(run_dir / name, text)
+    record = statepoint_record(spec, plan, template, packing)
+    write_atomic(run_dir / "statepoint.json", json.dumps(record, indent=2) + "\n")
+    return Rendered(plan, run_dir, written=True)
+
+
+def campaign_dir(out: Path, spec: CampaignSpec) -> Path:
+    return out / spec.campaign
+
+
+def render_campaign(spec: CampaignSpec, out: Path) -> list[Rendered]:
+    """Render every run of the campaign under ``out/<campaign>/runs/``."""
+    root = campaign_dir(out, spec)
+    (root / "runs").mkdir(parents=True, exist_ok=True)
+    rendered = [render_run(spec, plan, root / "runs" / plan.run_id) for plan in expand(spec)]
+    index = {
+        "campaign": spec.campaign,
+        "cgscale_version": __version__,
+        "spec": spec.model_dump(mode="json"),
+        "runs": [r.plan.to_json() for r in rendered],
+    }
+    write_atomic(root / "campaign.json", json.dumps(index, indent=2) + "\n")
+    return rendered
