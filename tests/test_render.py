@@ -1,0 +1,181 @@
+"""Rendering decks: layout, determinism, exact-mode packings, strictness, and a real run."""
+
+from __future__ import annotations
+
+import json
+import shutil
+import subprocess
+import time
+from pathlib import Path
+
+import numpy as np
+import pytest
+from typer.testing import CliRunner
+
+from cgscale.cli import app
+from cgscale.deck import templates as templates_module
+from cgscale.deck.render import render_campaign
+from cgscale.errors import TemplateError
+from cgscale.spec.load import load_campaign, parse_campaign
+
+from .conftest import ROOT, need_liggghts
+
+TINY = ROOT / "tests" / "campaigns" / "tiny.yaml"
+RENDERED = {"in.biaxial2d", "particles.data", "bottom.stl", "top.stl", "left.stl", "right.stl"}
+
+
+def _atoms(data_file: Path) -> np.ndarray:
+    """Rows (id, type, diameter, density, x, y, z) of a LIGGGHTS data file."""
+    lines = data_file.read_text().splitlines()
+    start = lines.index("Atoms") + 2
+    return np.array([[float(v) for v in line.split()] for line in lines[start:] if line.strip()])
+
+
+def test_render_layout(tmp_path: Path) -> None:
+    result = CliRunner().invoke(app, ["render", str(TINY), "--out", str(tmp_path)])
+    assert result.exit_code == 0, result.output
+    runs = sorted((tmp_path / "tiny" / "runs").iterdir())
+    assert len(runs) == 1
+    run = runs[0]
+    assert {p.name for p in run.iterdir()} == RENDERED | {"statepoint.json"}
+    record = json.loads((run / "statepoint.json").read_text())
+    assert record["run_id"] == run.name
+    assert record["deck"] == "in.biaxial2d"
+    assert record["completion"] == {"marker": "loading_done"}
+    assert record["statepoint"]["template"] == "biaxial2d"
+    assert record["inertial_number"] < 1e-3 and record["quasi_static"] is True
+    atoms = _atoms(run / "particles.data")
+    assert len(atoms) == record["n_particles"]
+    assert abs(record["n_particles"] - record["expected_particles"]) <= 0.03 * record["n_particles"]
+    # every number in the deck comes from the statepoint's parameters
+    deck = (run / "in.biaxial2d").read_text()
+    p = record["statepoint"]["parameters"]
+    assert f"variable dt              index {p['timestep']!r}" in deck
+    assert f"variable sigma_c         index {p['confining_stress']!r}" in deck
+    assert f"variable n_load          index {record['steps']['loading']}" in deck
+    assert (tmp_path / "tiny" / "campaign.json").is_file()
+
+
+def test_render_is_deterministic(tmp_path: Path) -> None:
+    spec = load_campaign(TINY)
+    render_campaign(spec, tmp_path / "a")
+    render_campaign(spec, tmp_path / "b")
+    for a in sorted((tmp_path / "a" / "tiny" / "runs").rglob("*")):
+        if a.is_file():
+            b = tmp_path / "b" / a.relative_to(tmp_path / "a")
+            assert a.read_bytes() == b.read_bytes(), a.name
+
+
+def test_exact_mode_packing_is_the_h1_packing_scaled(tmp_path: Path) -> None:
+    text = TINY.read_text().replace("mode: coarse_grain", "mode: exact")
+    text = text.replace("scale_factors: [1]", "scale_factors: [1, 2, 2.2]")
+    runs = render_campaign(parse_campaign(text), tmp_path)
+    one, two, other = (_atoms(r.run_dir / "particles.data") for r in runs)
+    assert len(one) == len(two) == len(other)
+    assert np.array_equal(two[:, 4:6], 2.0 * one[:, 4:6])  # exactly, positions
+    assert np.array_equal(two[:, 2], 2.0 * one[:, 2])  # and diameters
+    assert np.allclose(other[:, 4:6], 2.2 * one[:, 4:6], rtol=1e-15, atol=0)
+    # the deck of the twin: lengths and time step doubled, stresses kept
+    p1 = json.loads((runs[0].run_dir / "statepoint.json").read_text())["statepoint"]["parameters"]
+    p2 = json.loads((runs[1].run_dir / "statepoint.json").read_text())["statepoint"]["parameters"]
+    assert p2["width"] == 2 * p1["width"] and p2["timestep"] == 2 * p1["timestep"]
+    assert p2["confining_stress"] == p1["confining_stress"]
+
+
+def test_coarse_grain_packing_enlarges_particles_in_the_same_domain(tmp_path: Path) -> None:
+    text = TINY.read_text().replace("scale_factors: [1]", "scale_factors: [1, 2]")
+    one, two = (
+        json.loads((r.run_dir / "statepoint.json").read_text())
+        for r in render_campaign(parse_campaign(text), tmp_path)
+    )
+    assert one["packing"]["width"] == two["packing"]["width"]
+    assert two["packing"]["rmin"] >= 0.04 and one["packing"]["rmax"] <= 0.04
+    assert two["n_particles"] == pytest.approx(one["n_particles"] / 4, rel=0.1)
+
+
+def test_finished_run_is_not_rewritten(tmp_path: Path) -> None:
+    spec = load_campaign(TINY)
+    (run,) = render_campaign(spec, tmp_path)
+    done = run.run_dir / "DONE.json"
+    done.write_text('{"status": "done"}\n')
+    deck = run.run_dir / "in.biaxial2d"
+    deck.write_text("# finished, keep me\n")
+    (again,) = render_campaign(spec, tmp_path)
+    assert not again.written
+    assert deck.read_text() == "# finished, keep me\n"
+
+
+def test_undeclared_parameter_fails_at_render_time(tmp_path: Path, monkeypatch) -> None:
+    copy = tmp_path / "templates"
+    shutil.copytree(templates_module.templates_dir(), copy)
+    deck = copy / "biaxial2d" / "in.biaxial2d.j2"
+    deck.write_text(deck.read_text() + "variable extra index {{ p.rolling_friction }}\n")
+    monkeypatch.setattr(templates_module, "templates_dir", lambda: copy)
+    with pytest.raises(TemplateError, match="rolling_friction.*declared in template.yaml"):
+        render_campaign(load_campaign(TINY), tmp_path / "out")
+    result = CliRunner().invoke(app, ["render", str(TINY), "--out", str(tmp_path / "out")])
+    assert result.exit_code == 1
+    assert "rolling_friction" in result.stderr and len(result.stderr.strip().splitlines()) == 1
+
+
+def test_servo_speed_limit_checked_before_liggghts(tmp_path: Path) -> None:
+    text = TINY.read_text().replace("100 kPa", "50 MPa")
+    with pytest.raises(TemplateError, match="skin / \\(2 dt\\)"):
+        render_campaign(parse_campaign(text), tmp_path)
+
+
+def _thermo(screen: Path) -> tuple[list[str], np.ndarray]:
+    """Thermo rows of a screen file, the first (repeated) row of each run dropped."""
+    names: list[str] = []
+    header: list[str] | None = None
+    rows: list[list[float]] = []
+    skip_first = False
+    for line in screen.read_text().splitlines():
+        fields = line.split()
+        if fields[:1] == ["Step"]:
+            header = names = fields
+            skip_first = True
+        elif line.startswith("Loop time"):
+            header = None
+        elif header and len(fields) == len(header):
+            if not skip_first:
+                rows.append([float(v) for v in fields])
+            skip_first = False
+    return names, np.array(rows)
+
+
+@pytest.mark.liggghts
+def test_tiny_biaxial_runs_by_hand(tmp_path: Path) -> None:
+    """The rendered deck runs with plain `liggghts -in` in its directory, without cgscale."""
+    need_liggghts()
+    (run,) = render_campaign(load_campaign(TINY), tmp_path)
+    start = time.monotonic()
+    with (run.run_dir / "screen.txt").open("w") as screen:
+        proc = subprocess.run(
+            ["stdbuf", "-oL", "liggghts", "-in", "in.biaxial2d", "-log", "log.liggghts"],
+            cwd=run.run_dir,
+            stdout=screen,
+            stderr=subprocess.STDOUT,
+            stdin=subprocess.DEVNULL,
+            timeout=120,
+        )
+    wall = time.monotonic() - start
+    text = (run.run_dir / "screen.txt").read_text()
+    assert proc.returncode == 0, text[-2000:]
+    assert "ERROR" not in text
+    assert wall < 60
+    assert "CGSCALE consolidation_done" in text and "CGSCALE loading_done" in text
+    names, rows = _thermo(run.run_dir / "screen.txt")
+    col = {n: i for i, n in enumerate(names)}
+    loading = rows[rows[:, col["phase"]] == 3]
+    assert len(loading) >= 50
+    eps, force = loading[:, col["eps"]], loading[:, col["fn_mean"]]
+    assert eps[-1] >= 0.01
+    slope = np.polyfit(eps, force, 1)[0]
+    assert slope > 0 and force[-1] > force[0]
+    sigma_c = 1e5
+    for wall_name in ("s_left", "s_right"):
+        assert np.abs(loading[:, col[wall_name]] / sigma_c - 1).max() < 0.05, wall_name
+    assert loading[:, col["zmax"]].max() == 0.0  # planar
+    assert len(set(rows[:, col["Atoms"]])) == 1  # nothing lost
+    assert (run.run_dir / "contacts.dump").stat().st_size > 0
