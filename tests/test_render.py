@@ -111,7 +111,7 @@ def test_undeclared_parameter_fails_at_render_time(tmp_path: Path, monkeypatch) 
     deck = copy / "biaxial2d" / "in.biaxial2d.j2"
     deck.write_text(deck.read_text() + "variable extra index {{ p.rolling_friction }}\n")
     monkeypatch.setattr(templates_module, "templates_dir", lambda: copy)
-    with pytest.raises(TemplateError, match="rolling_friction.*declared in template.yaml"):
+    with pytest.raises(TemplateError, match=r"rolling_friction.*declared in template\.yaml"):
         render_campaign(load_campaign(TINY), tmp_path / "out")
     result = CliRunner().invoke(app, ["render", str(TINY), "--out", str(tmp_path / "out")])
     assert result.exit_code == 1
