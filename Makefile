@@ -12,10 +12,10 @@ demo: setup
 
 test: setup
 	$(VENV)/bin/python -m pytest -q
-	$(VENV)/bin/ruff check cgscale tests bench
+	$(VENV)/bin/ruff check cgscale tests bench docs
 
 lint: setup
-	$(VENV)/bin/ruff check cgscale tests bench
+	$(VENV)/bin/ruff check cgscale tests bench docs
 
 bench: setup
 	$(VENV)/bin/python bench/bench_packing.py

@@ -266,6 +266,59 @@ def render(
         typer.echo(f"  {r.run_dir}  h={r.plan.factor:g} seed={r.plan.seed}")
 
 
+@app.command("run-one")
+def run_one_command(
+    run_dir: Annotated[Path, typer.Argument(help="A rendered run directory.")],
+    timeout: Annotated[
+        str | None,
+        typer.Option(help="Wall-time limit (e.g. '30 min'); default: the campaign's."),
+    ] = None,
+    mpi_ranks: Annotated[
+        int | None, typer.Option(help="MPI ranks; default: the campaign's execution.mpi_ranks.")
+    ] = None,
+    liggghts: Annotated[str, typer.Option(help="The LIGGGHTS executable.")] = "liggghts",
+    as_json: Annotated[bool, typer.Option("--json", help="Print the record as JSON.")] = False,
+) -> None:
+    """Run LIGGGHTS for one run; write DONE.json or FAILED.json. Exit 0 only if done."""
+    from cgscale.dispatch.run_one import run_one
+    from cgscale.errors import SpecError
+    from cgscale.units import parse_quantity
+
+    with reporting():
+        settings: dict[str, Any] = {}
+        statepoint = run_dir / "statepoint.json"
+        if statepoint.is_file():
+            try:
+                settings = json.loads(statepoint.read_text()).get("execution") or {}
+            except (json.JSONDecodeError, AttributeError):
+                settings = {}
+        limit = settings.get("timeout_s")
+        if timeout is not None:
+            try:
+                limit = parse_quantity(_number_or_text(timeout), "s")
+            except UnitError as exc:
+                raise SpecError("command line", "--timeout", str(exc)) from None
+        ranks = mpi_ranks if mpi_ranks is not None else int(settings.get("mpi_ranks") or 1)
+        if ranks < 1:
+            raise SpecError("command line", "--mpi-ranks", f"must be >= 1, got {ranks}")
+        outcome = run_one(run_dir, liggghts=liggghts, mpi_ranks=ranks, timeout=limit)
+    if as_json:
+        _print_json(outcome.record)
+    elif outcome.ok:
+        reused = " (already done)" if outcome.reused else ""
+        rec = outcome.record
+        typer.echo(
+            f"{run_dir}: done{reused}, {rec.get('steps')} steps in {rec.get('wall_s', 0):.1f} s"
+        )
+    else:
+        stderr.print(
+            f"[red]failed:[/red] {escape(str(run_dir))}: {escape(str(outcome.reason))}",
+            highlight=False,
+        )
+    if not outcome.ok:
+        raise typer.Exit(1)
+
+
 @app.command()
 def pack(
     width: Annotated[str, typer.Option(help="Sample width (a bare number is metres).")],

@@ -179,3 +179,52 @@ def test_tiny_biaxial_runs_by_hand(tmp_path: Path) -> None:
     assert loading[:, col["zmax"]].max() == 0.0  # planar
     assert len(set(rows[:, col["Atoms"]])) == 1  # nothing lost
     assert (run.run_dir / "contacts.dump").stat().st_size > 0
+
+
+@pytest.mark.liggghts
+def test_run_one_cli_done_then_kept(tmp_path: Path) -> None:
+    need_liggghts()
+    (run,) = render_campaign(load_campaign(TINY), tmp_path)
+    result = CliRunner().invoke(app, ["run-one", str(run.run_dir)])
+    assert result.exit_code == 0, result.output
+    done = json.loads((run.run_dir / "DONE.json").read_text())
+    assert done["status"] == "done" and done["liggghts_version"].startswith("LIGGGHTS")
+    record = json.loads((run.run_dir / "statepoint.json").read_text())
+    markers = (run.run_dir / "screen.txt").read_text()
+    assert f"n_load={record['steps']['loading']}" in markers
+    before = (run.run_dir / "DONE.json").read_bytes()
+    again = CliRunner().invoke(app, ["run-one", str(run.run_dir), "--json"])
+    assert again.exit_code == 0 and "already" not in again.stdout
+    assert (run.run_dir / "DONE.json").read_bytes() == before
+
+
+@pytest.mark.liggghts
+def test_run_one_cli_quotes_liggghts_error(tmp_path: Path) -> None:
+    """A deck with a deliberate error: FAILED.json quotes LIGGGHTS's ERROR line."""
+    need_liggghts()
+    (run,) = render_campaign(load_campaign(TINY), tmp_path)
+    deck = run.run_dir / "in.biaxial2d"
+    deck.write_text(
+        deck.read_text().replace("fix integr all nve/sphere", "fix integr all nve/spheer")
+    )
+    result = CliRunner().invoke(app, ["run-one", str(run.run_dir)])
+    assert result.exit_code == 1
+    failed = json.loads((run.run_dir / "FAILED.json").read_text())
+    assert failed["status"] == "failed"
+    assert 'ERROR: Invalid fix style: "nve/spheer"' in failed["reason"]
+    assert "\n" not in failed["reason"]
+    assert 0 < len(failed["screen_tail"]) <= 30
+    assert "Invalid fix style" in result.stderr
+    assert not (run.run_dir / "DONE.json").exists()
+
+
+@pytest.mark.liggghts
+def test_unconsolidated_run_fails(tmp_path: Path) -> None:
+    """Consolidation cut short by its maximum duration: no loading, the run is not done."""
+    need_liggghts()
+    text = TINY.read_text() + "consolidation:\n  max_duration: 2 ms\n"
+    (run,) = render_campaign(parse_campaign(text), tmp_path)
+    result = CliRunner().invoke(app, ["run-one", str(run.run_dir), "--timeout", "2 min"])
+    assert result.exit_code == 1
+    failed = json.loads((run.run_dir / "FAILED.json").read_text())
+    assert "consolidation_failed" in failed["reason"]

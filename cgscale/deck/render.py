@@ -197,6 +197,11 @@ def statepoint_record(
             "height": packing.height,
         },
         "force_measures": template.force_measures,
+        # defaults for `cgscale run-one`; not part of the run's identity
+        "execution": {
+            "timeout_s": spec.execution.timeout,
+            "mpi_ranks": spec.execution.mpi_ranks,
+        },
     }
 
 

@@ -123,8 +123,8 @@ def load_spec(run_dir: Path) -> RunSpec:
     if not (run_dir / deck).is_file():
         raise RunDirError(path, f"deck: {deck!r} does not exist in {run_dir}")
     completion = None
-    if "completion" in data:
-        raw = data["completion"]
+    raw = data.get("completion")
+    if raw not in (None, {}):  # absent, null or {}: a clean exit is enough
         if not isinstance(raw, dict) or not isinstance(raw.get("marker"), str) or not raw["marker"]:
             raise RunDirError(path, 'completion: must be an object like {"marker": "loading_done"}')
         extra = set(raw) - {"marker", "start_marker", "length_key"}
@@ -350,7 +350,8 @@ def _scan_text(path: Path) -> _TextScan:
             stripped = line.strip()
             if not stripped:
                 continue
-            scan.last_line = stripped
+            if any(ch.isalnum() for ch in stripped):  # not a "-----" banner rule
+                scan.last_line = stripped
             if scan.version is None and lineno <= 50:
                 match = _VERSION_RE.match(stripped)
                 if match:
@@ -428,8 +429,9 @@ def _completion_problem(
 ) -> str | None:
     ends = [m for m in markers if m.event == completion.marker]
     if not ends:
+        last = f"; last marker: {markers[-1].text}" if markers else "; no CGSCALE marker at all"
         at = f"; last thermo step {last_step}" if last_step is not None else ""
-        return f"incomplete: no 'CGSCALE {completion.marker}' marker on {SCREEN}{at}"
+        return f"incomplete: no 'CGSCALE {completion.marker}' marker on {SCREEN}{last}{at}"
     end = ends[-1]
     starts = [
         m

@@ -1,0 +1,304 @@
+"""read_log and iter_markers on real LIGGGHTS output and on damaged copies of it."""
+
+from __future__ import annotations
+
+import gzip
+import re
+import shutil
+import subprocess
+import warnings
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+import pytest
+
+from cgscale.errors import CgscaleError
+from cgscale.parse import ParseError, TruncatedLineWarning, iter_markers, read_log
+
+from .conftest import need_liggghts
+
+DT = 1e-5
+# 64 spheres on a simple cubic lattice falling under gravity onto a primitive floor; two runs
+# (100 + 60 steps, thermo every 20) with a custom thermo_style of v_, c_ and c_[i] columns
+DECK = f"""\
+atom_style      sphere
+atom_modify     map array
+boundary        f f f
+newton          off
+communicate     single vel yes
+units           si
+region          box block 0 0.1 0 0.1 0 0.1 units box
+create_box      1 box
+neighbor        0.002 bin
+neigh_modify    delay 0
+fix m1 all property/global youngsModulus peratomtype 5.e6
+fix m2 all property/global poissonsRatio peratomtype 0.45
+fix m3 all property/global coefficientRestitution peratomtypepair 1 0.3
+fix m4 all property/global coefficientFriction peratomtypepair 1 0.5
+pair_style      gran model hertz tangential history
+pair_coeff      * *
+timestep        {DT}
+lattice         sc 0.02
+region          fill block 0.01 0.09 0.01 0.09 0.01 0.09 units box
+create_atoms    1 region fill
+set             group all diameter 0.008 density 2500
+fix gravi all gravity 9.81 vector 0.0 0.0 -1.0
+fix floor all wall/gran model hertz tangential history primitive type 1 zplane 0.0
+fix integr all nve/sphere
+compute ke all ke
+variable az atom abs(z)
+variable avz atom abs(vz)
+compute zmx all reduce max v_az v_avz
+variable phase equal 1
+variable eps equal step*1e-3
+thermo_style    custom step v_phase time v_eps atoms c_ke c_zmx[1]
+thermo          20
+thermo_modify   norm no
+run 100
+variable phase equal 2
+print "CGSCALE loading_start step=$(step) n_load=60"
+run 60
+print "CGSCALE loading_done step=$(step) eps=$(v_eps)"
+"""
+
+COLUMNS = ["Step", "phase", "Time", "eps", "Atoms", "ke", "zmx[1]", "run", "boundary"]
+STEPS = [0, 20, 40, 60, 80, 100, 100, 120, 140, 160]
+RUNS = [0] * 6 + [1] * 4
+
+
+@pytest.fixture(scope="module")
+def real_run(tmp_path_factory: pytest.TempPathFactory) -> Path:
+    need_liggghts()
+    run_dir = tmp_path_factory.mktemp("liggghts")
+    (run_dir / "in.tiny").write_text(DECK, encoding="utf-8")
+    with (run_dir / "screen.txt").open("wb") as out:
+        proc = subprocess.run(
+            ["stdbuf", "-oL", "liggghts", "-in", "in.tiny", "-log", "log.liggghts"],
+            cwd=run_dir,
+            stdin=subprocess.DEVNULL,
+            stdout=out,
+            stderr=subprocess.PIPE,
+            timeout=120,
+            check=False,
+        )
+    screen_text = (run_dir / "screen.txt").read_text(encoding="utf-8", errors="replace")
+    assert proc.returncode == 0, screen_text[-2000:] + proc.stderr.decode(errors="replace")
+    return run_dir
+
+
+@pytest.fixture
+def screen(real_run: Path) -> Path:
+    return real_run / "screen.txt"
+
+
+def _lines(path: Path) -> list[str]:
+    return path.read_text(encoding="utf-8").splitlines(keepends=True)
+
+
+def _row_index(lines: list[str], step: int, occurrence: int = 0) -> int:
+    """0-based index of the thermo row of ``step`` (the n-th one, for a repeated step)."""
+    hits = [i for i, line in enumerate(lines) if line.split()[:2] == [str(step), "1"]]
+    hits += [i for i, line in enumerate(lines) if line.split()[:2] == [str(step), "2"]]
+    return sorted(hits)[occurrence]
+
+
+def _strict_read(path: Path) -> pd.DataFrame:
+    with warnings.catch_warnings():
+        warnings.simplefilter("error", TruncatedLineWarning)
+        return read_log(path)
+
+
+@pytest.mark.liggghts
+def test_real_screen_values(screen: Path) -> None:
+    df = _strict_read(screen)
+    assert list(df.columns) == COLUMNS
+    assert df["Step"].tolist() == STEPS
+    assert df["run"].tolist() == RUNS
+    assert df["boundary"].tolist() == [False] * 6 + [True] + [False] * 3
+    assert df["phase"].tolist() == [1.0] * 6 + [2.0] * 4
+    assert (df["Atoms"] == 64).all()
+    np.testing.assert_allclose(df["eps"], df["Step"] * 1e-3, rtol=1e-6)
+    np.testing.assert_allclose(df["Time"], df["Step"] * DT, rtol=1e-6)
+    # spheres start at rest and fall: kinetic energy grows, the highest centre is 0.08 m
+    assert df["ke"].iloc[0] == 0.0
+    assert (np.diff(df["ke"].to_numpy()[:6]) > 0).all()
+    assert df["zmx[1]"].iloc[0] == pytest.approx(0.08)
+    # the repeated boundary row duplicates the last row of the previous run here
+    assert df.loc[6, "ke"] == pytest.approx(df.loc[5, "ke"], rel=1e-6)
+    assert df["Step"].dtype == np.float64
+    assert df["run"].dtype == np.int64
+    assert df["boundary"].dtype == bool
+
+
+@pytest.mark.liggghts
+def test_log_file_gives_the_same_table(real_run: Path) -> None:
+    # the log also echoes every input command, including the thermo_style line
+    pd.testing.assert_frame_equal(
+        _strict_read(real_run / "log.liggghts"), _strict_read(real_run / "screen.txt")
+    )
+
+
+@pytest.mark.liggghts
+def test_markers(screen: Path) -> None:
+    markers = list(iter_markers(screen))
+    assert [m.event for m in markers] == ["loading_start", "loading_done"]
+    assert markers[0].fields == {"step": "100", "n_load": "60"}
+    assert markers[1].fields["step"] == "160"
+    assert float(markers[1].fields["eps"]) == pytest.approx(0.16)
+    lines = _lines(screen)
+    for marker in markers:
+        assert lines[marker.line - 1].startswith(f"CGSCALE {marker.event} ")
+
+
+@pytest.mark.liggghts
+def test_truncated_in_a_number(screen: Path, tmp_path: Path) -> None:
+    lines = _lines(screen)
+    i = _row_index(lines, 140)
+    row = lines[i]
+    third = row.index(row.split()[2])  # the Time field
+    damaged = tmp_path / "screen.txt"
+    damaged.write_text("".join(lines[:i]) + row[: third + 4], encoding="utf-8")
+    with pytest.warns(TruncatedLineWarning, match=rf"screen\.txt:{i + 1}:"):
+        df = read_log(damaged)
+    assert df["Step"].tolist() == STEPS[:-2]
+    assert df["run"].tolist() == RUNS[:-2]
+
+
+@pytest.mark.liggghts
+def test_cut_in_the_last_field_without_line_end(screen: Path, tmp_path: Path) -> None:
+    # every field is there but the last number is partial: the missing line end tells
+    lines = _lines(screen)
+    i = _row_index(lines, 160)
+    damaged = tmp_path / "screen.txt"
+    damaged.write_text("".join(lines[:i]) + lines[i].rstrip()[:-2], encoding="utf-8")
+    with pytest.warns(TruncatedLineWarning):
+        df = read_log(damaged)
+    assert df["Step"].tolist() == STEPS[:-1]
+
+
+@pytest.mark.liggghts
+def test_stops_at_error(screen: Path, tmp_path: Path) -> None:
+    lines = _lines(screen)
+    i = _row_index(lines, 40)
+    error = (
+        "ERROR on proc 0: vel_max < skin/(2.*dt) required (./src/mesh_module_stress_servo.cpp)\n"
+    )
+    damaged = tmp_path / "screen.txt"
+    damaged.write_text("".join([*lines[: i + 1], error, *lines[i + 1 :]]), encoding="utf-8")
+    df = _strict_read(damaged)
+    assert df["Step"].tolist() == [0, 20, 40]
+    assert df["run"].tolist() == [0, 0, 0]
+
+
+@pytest.mark.liggghts
+def test_corrupt_middle_row_names_file_and_line(screen: Path, tmp_path: Path) -> None:
+    lines = _lines(screen)
+    i = _row_index(lines, 60)
+    fields = lines[i].split()
+    fields[3] = "0.0.6"
+    lines[i] = " ".join(fields) + "\n"
+    damaged = tmp_path / "screen.txt"
+    damaged.write_text("".join(lines), encoding="utf-8")
+    with pytest.raises(ParseError) as info:
+        read_log(damaged)
+    assert isinstance(info.value, CgscaleError)
+    assert isinstance(info.value, ValueError)
+    assert info.value.line == i + 1
+    assert str(info.value).startswith(f"{damaged}:{i + 1}: ")
+    assert "'0.0.6'" in str(info.value)
+
+
+@pytest.mark.liggghts
+def test_short_middle_row_raises(screen: Path, tmp_path: Path) -> None:
+    lines = _lines(screen)
+    i = _row_index(lines, 100, occurrence=1)  # the boundary row of the second run
+    lines[i] = " ".join(lines[i].split()[:4]) + "\n"
+    damaged = tmp_path / "screen.txt"
+    damaged.write_text("".join(lines), encoding="utf-8")
+    with pytest.raises(ParseError, match=rf":{i + 1}: thermo row has 4 fields, the header has 7"):
+        read_log(damaged)
+
+
+@pytest.mark.liggghts
+def test_nan_inf_and_warning_lines(screen: Path, tmp_path: Path) -> None:
+    lines = _lines(screen)
+    i = _row_index(lines, 60)
+    fields = lines[i].split()
+    fields[5], fields[6] = "-nan", "inf"
+    lines[i] = " ".join(fields) + "\n"
+    lines.insert(i + 1, "WARNING: Lost atoms: original 64 current 64 (../thermo.cpp:441)\n")
+    damaged = tmp_path / "screen.txt"
+    damaged.write_text("".join(lines), encoding="utf-8")
+    df = _strict_read(damaged)
+    assert df["Step"].tolist() == STEPS
+    assert np.isnan(df.loc[3, "ke"])
+    assert df.loc[3, "zmx[1]"] == np.inf
+
+
+@pytest.mark.liggghts
+def test_gzip_copy(screen: Path, tmp_path: Path) -> None:
+    packed = tmp_path / "screen.txt.gz"
+    with screen.open("rb") as src, gzip.open(packed, "wb") as dst:
+        shutil.copyfileobj(src, dst)
+    pd.testing.assert_frame_equal(_strict_read(packed), _strict_read(screen))
+    assert [m.fields for m in iter_markers(packed)] == [m.fields for m in iter_markers(screen)]
+
+
+@pytest.mark.liggghts
+@pytest.mark.parametrize("damage", ["flip", "cut", "not_gzip"])
+def test_corrupt_gzip(screen: Path, tmp_path: Path, damage: str) -> None:
+    data = bytearray(gzip.compress(screen.read_bytes()))
+    if damage == "flip":
+        for k in range(len(data) // 2, len(data) // 2 + 16):
+            data[k] ^= 0xFF
+    elif damage == "cut":
+        data = data[: len(data) // 2]
+    else:
+        data = bytearray(screen.read_bytes())
+    packed = tmp_path / "screen.txt.gz"
+    packed.write_bytes(bytes(data))
+    with pytest.raises(ParseError, match=re.escape(str(packed))):
+        read_log(packed)
+
+
+def test_empty_file(tmp_path: Path) -> None:
+    empty = tmp_path / "log.liggghts"
+    empty.write_text("", encoding="utf-8")
+    df = _strict_read(empty)
+    assert df.empty
+    assert list(df.columns) == ["run", "boundary"]
+    assert list(iter_markers(empty)) == []
+
+
+def test_missing_file(tmp_path: Path) -> None:
+    with pytest.raises(ParseError, match="file not found"):
+        read_log(tmp_path / "nope.txt")
+
+
+def test_text_that_only_looks_like_a_header_is_skipped(tmp_path: Path) -> None:
+    # "Setting atom values ..." followed by "204 settings made for density" (real LIGGGHTS
+    # output) must not start a block; a changed thermo_style joins on column names
+    text = (
+        "Setting atom values ...\n"
+        "  204 settings made for density\n"
+        "Step Atoms ke\n"
+        "0 204 0\n"
+        "10 204 1.5\n"
+        "Loop time of 0.1 on 1 procs for 10 steps with 204 atoms\n"
+        "CGSCALE WARNING consolidation not converged after 100 checks\n"
+        "Step Atoms run\n"
+        "10 204 7\n"
+        "Loop time of 0.1 on 1 procs for 0 steps with 204 atoms\n"
+    )
+    path = tmp_path / "screen.txt"
+    path.write_text(text, encoding="utf-8")
+    df = _strict_read(path)
+    assert list(df.columns) == ["Step", "Atoms", "ke", "thermo_run", "run", "boundary"]
+    assert df["Step"].tolist() == [0, 10, 10]
+    assert df["run"].tolist() == [0, 0, 1]
+    assert df["thermo_run"].isna().tolist() == [True, True, False]
+    (marker,) = iter_markers(path)
+    assert marker.event == "WARNING"
+    assert marker.fields == {}
+    assert marker.line == 7
