@@ -15,9 +15,9 @@ from dataclasses import dataclass, field
 from typing import Any
 
 from cgscale import physics
-from cgscale.deck.parameters import base_values, step_plan
+from cgscale.deck.parameters import base_values, radius_distribution, step_plan
 from cgscale.deck.templates import Template, load_template
-from cgscale.packing import RadiusDistribution, expected_count
+from cgscale.packing import expected_count
 from cgscale.scaling.engine import Mode, scale_parameters
 from cgscale.scaling.rules import get_rule
 from cgscale.seeds import derived_seed, liggghts_seed
@@ -77,14 +77,7 @@ class RunPlan:
 
 
 def _expected_particles(p: dict[str, float], spec: CampaignSpec) -> int:
-    dist = RadiusDistribution(
-        kind=spec.sample.radius.distribution,
-        rmin=p["radius_min"],
-        rmax=p["radius_max"],
-        mean=p["radius_mean"],
-        std=p["radius_std"],
-    )
-    return expected_count(p["width"], p["height"], p["porosity"], dist)
+    return expected_count(p["width"], p["height"], p["porosity"], radius_distribution(spec, p))
 
 
 def plan_run(

@@ -16,7 +16,7 @@ from collections.abc import Callable
 from cgscale import physics
 from cgscale.deck.templates import Template
 from cgscale.errors import TemplateError
-from cgscale.packing import default_growth_ratio
+from cgscale.packing import RadiusDistribution, default_growth_ratio
 from cgscale.spec.models import CampaignSpec
 
 #: Growth and consolidation durations, and the consolidation check interval, as
@@ -171,3 +171,14 @@ def step_plan(p: dict[str, float]) -> dict[str, int]:
         "consolidation_max": check * check_max,
         "loading": loading,
     }
+
+
+def radius_distribution(spec: CampaignSpec, p: dict[str, float]) -> RadiusDistribution:
+    """The radius distribution described by parameters ``p`` (h = 1 or scaled)."""
+    return RadiusDistribution(
+        kind=spec.sample.radius.distribution,
+        rmin=p["radius_min"],
+        rmax=p["radius_max"],
+        mean=p["radius_mean"],
+        std=p["radius_std"],
+    )

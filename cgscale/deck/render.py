@@ -26,11 +26,11 @@ from typing import Any
 import jinja2
 
 from cgscale import __version__
-from cgscale.deck.parameters import base_values
+from cgscale.deck.parameters import base_values, radius_distribution
 from cgscale.deck.templates import Template, load_template
 from cgscale.errors import TemplateError
 from cgscale.expand import RunPlan, expand
-from cgscale.packing import Packing, RadiusDistribution, generate_packing, packing_summary
+from cgscale.packing import Packing, generate_packing, packing_summary
 from cgscale.scaling.engine import Mode
 from cgscale.scaling.rules import get_rule
 from cgscale.spec.models import CampaignSpec
@@ -75,29 +75,18 @@ def environment(template: Template) -> jinja2.Environment:
 
 def make_packing(spec: CampaignSpec, plan: RunPlan) -> Packing:
     """The run's packing. In mode exact: the h = 1 packing with every length times lambda_L."""
-    r = spec.sample.radius
-    p = plan.parameters
     if plan.mode == Mode.EXACT.value:
-        template = load_template(spec.template)
-        base = base_values(spec, template)
-        dist = RadiusDistribution(
-            kind=r.distribution,
-            rmin=base["radius_min"],
-            rmax=base["radius_max"],
-            mean=base["radius_mean"],
-            std=base["radius_std"],
-        )
+        base = base_values(spec, load_template(spec.template))
         one = generate_packing(
-            base["width"], base["height"], base["porosity"], dist, plan.packing_seed
+            base["width"],
+            base["height"],
+            base["porosity"],
+            radius_distribution(spec, base),
+            plan.packing_seed,
         )
         return one.scaled(get_rule(plan.rule).factor("length", plan.factor))
-    dist = RadiusDistribution(
-        kind=r.distribution,
-        rmin=p["radius_min"],
-        rmax=p["radius_max"],
-        mean=p["radius_mean"],
-        std=p["radius_std"],
-    )
+    p = plan.parameters
+    dist = radius_distribution(spec, p)
     return generate_packing(p["width"], p["height"], p["porosity"], dist, plan.packing_seed)
 
 
