@@ -216,6 +216,16 @@ def test_run_one_cli_quotes_liggghts_error(tmp_path: Path) -> None:
     assert 0 < len(failed["screen_tail"]) <= 30
     assert "Invalid fix style" in result.stderr
     assert not (run.run_dir / "DONE.json").exists()
+    # fixed and retried: the first attempt's outputs are kept aside, the record counts attempts
+    deck.write_text(deck.read_text().replace("nve/spheer", "nve/sphere"))
+    assert CliRunner().invoke(app, ["run-one", str(run.run_dir)]).exit_code == 0
+    done = json.loads((run.run_dir / "DONE.json").read_text())
+    assert done["attempt"] == 2
+    first = run.run_dir / "attempts" / "1"
+    assert json.loads((first / "FAILED.json").read_text())["reason"] == failed["reason"]
+    assert "Invalid fix style" in (first / "screen.txt").read_text()
+    assert not (run.run_dir / "FAILED.json").exists()
+    assert (run.run_dir / "particles.data").exists()  # inputs stay in place
 
 
 @pytest.mark.liggghts

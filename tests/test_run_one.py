@@ -27,6 +27,7 @@ from .conftest import need_liggghts
 DONE_KEYS = {
     "run_id",
     "status",
+    "attempt",
     "exit_code",
     "wall_s",
     "steps",

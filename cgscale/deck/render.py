@@ -165,7 +165,7 @@ def write_atomic(path: Path, text: str) -> None:
 
 
 def statepoint_record(
-    spec: CampaignSpec, plan: RunPlan, template: Template, packing: Packing
+    spec: CampaignSpec, plan: RunPlan, template: Template, packing: Packing, inputs: list[str]
 ) -> dict[str, Any]:
     """What ``statepoint.json`` holds: the hashed identity and everything derived from it."""
     return {
@@ -174,6 +174,8 @@ def statepoint_record(
         "cgscale_version": __version__,
         "deck": template.deck,
         "completion": dict(template.completion),
+        "inputs": sorted([*inputs, "statepoint.json"]),
+        "outputs": list(template.outputs),
         "statepoint": plan.statepoint,
         **{k: v for k, v in plan.to_json().items() if k != "run_id"},
         "expected_particles": plan.n_particles,
@@ -213,7 +215,7 @@ def render_run(spec: CampaignSpec, plan: RunPlan, run_dir: Path) -> Rendered:
     run_dir.mkdir(parents=True, exist_ok=True)
     for name, text in files.items():
         write_atomic(run_dir / name, text)
-    record = statepoint_record(spec, plan, template, packing)
+    record = statepoint_record(spec, plan, template, packing, list(files))
     write_atomic(run_dir / "statepoint.json", json.dumps(record, indent=2) + "\n")
     return Rendered(plan, run_dir, written=True)
 

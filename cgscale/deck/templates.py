@@ -51,6 +51,7 @@ class Template:
     content_hash: str
     deck: str
     completion: dict[str, str]
+    outputs: tuple[str, ...] = ()
 
     def files(self) -> list[Path]:
         return _template_files(self.path)
@@ -124,6 +125,7 @@ def _load(path: Path, digest: str) -> Template:
         content_hash=digest,
         deck=str(raw.get("deck") or ""),
         completion={str(k): str(v) for k, v in dict(raw.get("completion") or {}).items()},
+        outputs=tuple(str(v) for v in raw.get("outputs") or ()),
     )
 
 

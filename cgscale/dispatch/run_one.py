@@ -56,6 +56,7 @@ SCREEN = "screen.txt"
 STDERR = "stderr.txt"
 LOG = "log.liggghts"
 LOCK = ".cgscale.lock"
+ATTEMPTS = "attempts"
 SCREEN_TAIL_LINES = 30
 KILL_GRACE_S = 5.0
 
@@ -82,6 +83,10 @@ class RunSpec:
     run_id: str
     deck: str
     completion: Completion | None
+    inputs: tuple[str, ...] = ()
+    """Files the render stage wrote; everything else in the directory is an output."""
+    outputs: tuple[str, ...] = ()
+    """Files a finished run must have produced (besides the screen and the log)."""
 
 
 @dataclass(frozen=True)
@@ -135,7 +140,22 @@ def load_spec(run_dir: Path) -> RunSpec:
                 "start_marker, length_key",
             )
         completion = Completion(**{k: str(v) for k, v in raw.items()})
-    return RunSpec(run_dir=run_dir, run_id=str(run_id), deck=deck, completion=completion)
+    names: dict[str, tuple[str, ...]] = {}
+    for key in ("inputs", "outputs"):
+        value = data.get(key, [])
+        if not isinstance(value, list) or not all(
+            isinstance(v, str) and v and Path(v).name == v for v in value
+        ):
+            raise RunDirError(path, f"{key}: must be a list of file names in the run directory")
+        names[key] = tuple(value)
+    return RunSpec(
+        run_dir=run_dir,
+        run_id=str(run_id),
+        deck=deck,
+        completion=completion,
+        inputs=names["inputs"],
+        outputs=names["outputs"],
+    )
 
 
 def _read_json_record(path: Path) -> dict[str, Any] | None:
@@ -193,7 +213,40 @@ def _valid_done(spec: RunSpec, deck_sha256: str) -> dict[str, Any] | None:
         )
     if record.get("deck_sha256") != deck_sha256:
         raise RecordError(path, f"the deck {spec.deck} changed since this run finished; {hint}")
+    missing = [name for name in (SCREEN, LOG, *spec.outputs) if not (spec.run_dir / name).is_file()]
+    if missing:
+        raise RecordError(path, f"output(s) {', '.join(missing)} missing; {hint}")
     return record
+
+
+def _previous_attempts(run_dir: Path) -> int:
+    root = run_dir / ATTEMPTS
+    if not root.is_dir():
+        return 0
+    return max((int(p.name) for p in root.iterdir() if p.name.isdigit()), default=0)
+
+
+def _set_aside_outputs(spec: RunSpec) -> int:
+    """Move the outputs of an earlier attempt to ``attempts/<n>/``; return this attempt's number.
+
+    Without an ``inputs`` list (a hand-made run directory) only the known output files move.
+    """
+    keep = {STATEPOINT, spec.deck, *spec.inputs, ATTEMPTS, LOCK, DONE}
+    if spec.inputs:
+        leftovers = [
+            p for p in spec.run_dir.iterdir() if p.name not in keep and not p.name.startswith(".")
+        ]
+    else:
+        leftovers = [spec.run_dir / n for n in (FAILED, SCREEN, STDERR, LOG, *spec.outputs)]
+        leftovers = [p for p in leftovers if p.exists()]
+    previous = _previous_attempts(spec.run_dir)
+    if leftovers:
+        target = spec.run_dir / ATTEMPTS / str(previous + 1)
+        target.mkdir(parents=True)
+        for item in leftovers:
+            os.replace(item, target / item.name)
+        previous += 1
+    return previous + 1
 
 
 @contextlib.contextmanager
@@ -546,16 +599,19 @@ def run_one(
         if done is not None:
             return RunOutcome("done", None, run_dir / DONE, done, reused=True)
         argv = build_argv(spec.deck, liggghts=liggghts, mpi_ranks=mpi_ranks, mpirun=mpirun)
-        for stale in (FAILED, SCREEN, STDERR, LOG):
-            (run_dir / stale).unlink(missing_ok=True)
+        attempt = _set_aside_outputs(spec)
 
         ex = _execute(argv, run_dir, timeout, kill_grace)
         problems, screen, df, step_col = _assess(spec, ex, timeout)
+        missing = [name for name in spec.outputs if not (run_dir / name).is_file()]
+        if missing and not problems:
+            problems.append(f"output(s) missing after a clean exit: {', '.join(missing)}")
 
         steps = None
         if step_col is not None and not df.empty and np.isfinite(df[step_col].iloc[-1]):
             steps = int(df[step_col].iloc[-1])
         common = {
+            "attempt": attempt,
             "exit_code": ex.returncode,
             "wall_s": ex.wall_s,
             "steps": steps,

@@ -18,6 +18,8 @@ description: >-
 # a run to count as complete.
 deck: in.biaxial2d
 completion: {marker: loading_done}
+# Files a finished run must have written, besides screen.txt and log.liggghts.
+outputs: [contacts.dump, particles_start.dump, particles_end.dump]
 
 # The force measures the deck reports, and the quantity (and convention) whose
 # factor gives their theory value.
