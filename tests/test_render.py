@@ -223,7 +223,7 @@ def test_run_one_cli_quotes_liggghts_error(tmp_path: Path) -> None:
     assert done["attempt"] == 2
     first = run.run_dir / "attempts" / "1"
     assert json.loads((first / "FAILED.json").read_text())["reason"] == failed["reason"]
-    assert "Invalid fix style" in (first / "screen.txt").read_text()
+    assert "Invalid fix style" in (first / "screen.txt").read_text(errors="replace")
     assert not (run.run_dir / "FAILED.json").exists()
     assert (run.run_dir / "particles.data").exists()  # inputs stay in place
 
