@@ -149,7 +149,11 @@ def test_valid_deck_done(tmp_path: Path) -> None:
     deck_bytes = (run_dir / "in.tiny").read_bytes()
     assert on_disk["deck_sha256"] == hashlib.sha256(deck_bytes).hexdigest()
     assert on_disk["argv"][-4:] == ["-in", "in.tiny", "-log", "log.liggghts"]
-    assert Path(on_disk["argv"][0]).name == "stdbuf" and on_disk["argv"][1] == "-oL"
+    argv = on_disk["argv"]
+    if Path(argv[0]).name == "setpriv":  # dies with cgscale, even on kill -9
+        assert argv[1:3] == ["--pdeathsig", "KILL"]
+        argv = argv[3:]
+    assert Path(argv[0]).name == "stdbuf" and argv[1] == "-oL"
     assert 0 < on_disk["wall_s"] < 120
     started = datetime.fromisoformat(on_disk["started"])
     assert started <= datetime.fromisoformat(on_disk["finished"])
@@ -262,6 +266,9 @@ def test_mpi_two_ranks(tmp_path: Path) -> None:
     outcome = run_one(run_dir, mpi_ranks=2, timeout=120)
     assert outcome.status == "done", outcome.reason
     argv = outcome.record["argv"]
+    if Path(argv[0]).name == "setpriv":  # the parent-death wrapper
+        assert argv[1:3] == ["--pdeathsig", "KILL"]
+        argv = argv[3:]
     assert Path(argv[0]).name == "mpirun" and argv[1:4] == ["--allow-run-as-root", "-np", "2"]
     assert Path(argv[4]).name == "stdbuf"
     assert outcome.record["steps"] == 150

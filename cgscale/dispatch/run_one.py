@@ -27,6 +27,7 @@ import signal
 import socket
 import subprocess
 import tempfile
+import threading
 import time
 import warnings
 from collections import deque
@@ -52,6 +53,7 @@ from cgscale.parse.errors import TruncatedLineWarning
 STATEPOINT = "statepoint.json"
 DONE = "DONE.json"
 FAILED = "FAILED.json"
+INTERRUPTED = "INTERRUPTED.json"
 SCREEN = "screen.txt"
 STDERR = "stderr.txt"
 LOG = "log.liggghts"
@@ -59,8 +61,10 @@ LOCK = ".cgscale.lock"
 ATTEMPTS = "attempts"
 SCREEN_TAIL_LINES = 30
 KILL_GRACE_S = 5.0
+#: How often a running LIGGGHTS is checked for a timeout or a cancellation.
+POLL_S = 0.1
 
-Status = Literal["done", "failed"]
+Status = Literal["done", "failed", "interrupted"]
 
 _VERSION_RE = re.compile(r"^LIGGGHTS \(Version ([^,)]+)")
 _MPI_SIGNAL_RE = re.compile(r"exited on signal (\d+)")
@@ -165,16 +169,20 @@ def _read_json_record(path: Path) -> dict[str, Any] | None:
         return None
     except (OSError, UnicodeDecodeError, json.JSONDecodeError) as exc:
         raise RecordError(path, f"unreadable record ({exc}); delete it to run again") from exc
-    if not isinstance(data, dict) or data.get("status") not in ("done", "failed"):
+    if not isinstance(data, dict) or data.get("status") not in ("done", "failed", "interrupted"):
         raise RecordError(path, "not a cgscale run record; delete it to run again")
     return data
 
 
 def read_record(run_dir: str | Path) -> dict[str, Any] | None:
-    """The run's DONE.json if it exists, else its FAILED.json, else ``None``."""
+    """The run's DONE.json if it exists, else its FAILED.json, else its INTERRUPTED.json,
+    else ``None``."""
     run_dir = Path(run_dir)
-    done = _read_json_record(run_dir / DONE)
-    return done if done is not None else _read_json_record(run_dir / FAILED)
+    for name in (DONE, FAILED, INTERRUPTED):
+        record = _read_json_record(run_dir / name)
+        if record is not None:
+            return record
+    return None
 
 
 def write_json_atomic(path: Path, record: dict[str, Any]) -> None:
@@ -286,6 +294,10 @@ def build_argv(deck: str, *, liggghts: str, mpi_ranks: int, mpirun: str = "mpiru
     if mpi_ranks > 1:
         mpi = _which(mpirun, "install Open MPI (apt-get install openmpi-bin) or use mpi_ranks=1")
         argv = [mpi, "--allow-run-as-root", "-np", str(mpi_ranks), *argv]
+    # die with the thread that started it, even on a kill -9 of cgscale (Linux only)
+    setpriv = shutil.which("setpriv")
+    if setpriv is not None:
+        argv = [setpriv, "--pdeathsig", "KILL", *argv]
     return argv
 
 
@@ -339,6 +351,7 @@ def _stop_group(proc: subprocess.Popen[bytes], grace: float) -> None:
 class _Execution:
     returncode: int
     timed_out: bool
+    cancelled: bool
     wall_s: float
     started: str
     finished: str
@@ -348,10 +361,16 @@ def _now() -> str:
     return datetime.now(UTC).isoformat(timespec="milliseconds")
 
 
-def _execute(argv: list[str], run_dir: Path, timeout: float | None, grace: float) -> _Execution:
+def _execute(
+    argv: list[str],
+    run_dir: Path,
+    timeout: float | None,
+    grace: float,
+    cancel: threading.Event | None = None,
+) -> _Execution:
     started = _now()
     t0 = time.monotonic()
-    timed_out = False
+    timed_out = cancelled = False
     with (run_dir / SCREEN).open("wb") as out, (run_dir / STDERR).open("wb") as err:
         proc = subprocess.Popen(
             argv,
@@ -362,15 +381,22 @@ def _execute(argv: list[str], run_dir: Path, timeout: float | None, grace: float
             start_new_session=True,
         )
         try:
-            proc.wait(timeout=timeout)
-        except subprocess.TimeoutExpired:
-            timed_out = True
+            while proc.poll() is None:
+                if cancel is not None and cancel.is_set():
+                    cancelled = True
+                    break
+                if timeout is not None and time.monotonic() - t0 > timeout:
+                    timed_out = True
+                    break
+                with contextlib.suppress(subprocess.TimeoutExpired):
+                    proc.wait(timeout=POLL_S)
         finally:
             # also on KeyboardInterrupt; and leftovers of a clean exit (children of the deck)
             _stop_group(proc, grace)
     return _Execution(
         returncode=proc.returncode,
         timed_out=timed_out,
+        cancelled=cancelled,
         wall_s=round(time.monotonic() - t0, 3),
         started=started,
         finished=_now(),
@@ -581,6 +607,7 @@ def run_one(
     timeout: float | None = None,
     mpirun: str = "mpirun",
     kill_grace: float = KILL_GRACE_S,
+    cancel: threading.Event | None = None,
 ) -> RunOutcome:
     """Run the deck of ``run_dir`` once and write its DONE.json or FAILED.json.
 
@@ -601,7 +628,20 @@ def run_one(
         argv = build_argv(spec.deck, liggghts=liggghts, mpi_ranks=mpi_ranks, mpirun=mpirun)
         attempt = _set_aside_outputs(spec)
 
-        ex = _execute(argv, run_dir, timeout, kill_grace)
+        ex = _execute(argv, run_dir, timeout, kill_grace, cancel)
+        if ex.cancelled:
+            record = {
+                "run_id": spec.run_id,
+                "status": "interrupted",
+                "reason": "interrupted: the campaign was stopped (SIGINT or SIGTERM)",
+                "attempt": attempt,
+                "wall_s": ex.wall_s,
+                "started": ex.started,
+                "finished": ex.finished,
+                "host": socket.gethostname(),
+            }
+            write_json_atomic(run_dir / INTERRUPTED, record)
+            return RunOutcome("interrupted", record["reason"], run_dir / INTERRUPTED, record)
         problems, screen, df, step_col = _assess(spec, ex, timeout)
         missing = [name for name in spec.outputs if not (run_dir / name).is_file()]
         if missing and not problems:
