@@ -221,7 +221,7 @@ def _warn_not_quasi_static(plans: list[Any]) -> None:
 
 def _expand_table(spec: Any, plans: list[Any]) -> None:
     table = Table(title=f"campaign {spec.campaign}: {len(plans)} runs ({spec.mode.value})")
-    columns = ["run id", "rule", "h", "seed", "LIGGGHTS seed", "particles", "dt [s]"]
+    columns = ["run id", "rule", "h", "seed", "LIGGGHTS seed", "particles", "dt (s)"]
     columns += ["growth", "consol. max", "loading", "inertial no."]
     for column in columns:
         justify = "left" if column in ("run id", "rule") else "right"
@@ -264,6 +264,86 @@ def render(
     )
     for r in rendered:
         typer.echo(f"  {r.run_dir}  h={r.plan.factor:g} seed={r.plan.seed}")
+
+
+@app.command("run")
+def run_command(
+    campaign: Annotated[Path, typer.Argument(help="Campaign YAML file.")],
+    out: Annotated[Path, typer.Option("--out", help="Output directory.")] = Path("runs"),
+    workers: Annotated[
+        int | None, typer.Option(help="Concurrent LIGGGHTS runs; default execution.workers.")
+    ] = None,
+    retries: Annotated[int, typer.Option(help="Rerun a failed run up to K more times.")] = 0,
+    quiet: Annotated[bool, typer.Option("--quiet", help="Plain lines, no progress bar.")] = False,
+) -> None:
+    """Render and run every run of a campaign that is not done yet, then report."""
+    import signal
+
+    from cgscale.cli_progress import CampaignDisplay
+    from cgscale.dispatch.local import LocalCampaign
+    from cgscale.spec.load import load_campaign
+
+    received: list[int] = []
+    with reporting():
+        spec = load_campaign(campaign)
+        display = CampaignDisplay(stdout, quiet=quiet or not sys.stdout.isatty())
+        runner = LocalCampaign(spec, out, workers=workers, retries=retries, on_event=display.handle)
+
+        def stop(signum: int, _frame: object) -> None:
+            received.append(signum)
+            runner.stop()
+
+        previous = {sig: signal.signal(sig, stop) for sig in (signal.SIGINT, signal.SIGTERM)}
+        try:
+            with display:
+                result = runner.run()
+        finally:
+            for sig, handler in previous.items():
+                signal.signal(sig, handler)
+    display.summary(result)
+    if received:
+        raise typer.Exit(128 + received[0])
+    if not result.all_done:
+        raise typer.Exit(1)
+
+
+@app.command()
+def status(
+    directory: Annotated[Path, typer.Argument(help="OUT dir or OUT/<campaign> directory.")],
+    as_json: Annotated[bool, typer.Option("--json", help="Machine-readable output.")] = False,
+) -> None:
+    """Counts and per-run state (pending, running, done, failed, interrupted, stale)."""
+    from cgscale.dispatch.state import campaign_status, counts, find_campaign_dir
+
+    with reporting():
+        root = find_campaign_dir(directory)
+        statuses = campaign_status(root)
+    if as_json:
+        _print_json(
+            {
+                "campaign_dir": str(root),
+                "counts": counts(statuses),
+                "runs": [s.to_json() for s in statuses],
+            }
+        )
+        return
+    table = Table(title=f"{root}: {len(statuses)} runs")
+    for column in ("run id", "state", "rule", "h", "seed", "attempt", "wall (s)", "reason"):
+        table.add_column(column, overflow="fold")
+    for s in statuses:
+        table.add_row(
+            s.run_id,
+            s.state.value,
+            s.rule or "",
+            "" if s.factor is None else f"{s.factor:g}",
+            "" if s.seed is None else str(s.seed),
+            "" if s.attempt is None else str(s.attempt),
+            "" if s.wall_s is None else f"{s.wall_s:.1f}",
+            Text(s.reason or ""),
+        )
+    stdout.print(table)
+    summary = ", ".join(f"{n} {k}" for k, n in counts(statuses).items() if n)
+    typer.echo(summary or "no runs")
 
 
 @app.command("run-one")
