@@ -8,7 +8,7 @@ setup:
 	@bash scripts/setup.sh
 
 demo: setup
-	$(CGSCALE) expand campaigns/smoke.yaml
+	$(CGSCALE) run campaigns/smoke.yaml --out runs
 
 test: setup
 	$(VENV)/bin/python -m pytest -q
@@ -19,3 +19,4 @@ lint: setup
 
 bench: setup
 	$(VENV)/bin/python bench/bench_packing.py
+	$(VENV)/bin/python bench/bench_campaign.py
