@@ -73,3 +73,34 @@ class DispatchError(CgscaleError, ValueError):
 
     def __str__(self) -> str:
         return self.problem
+
+
+class SlurmError(CgscaleError, RuntimeError):
+    """A Slurm command (``sbatch``, ``squeue``, ``sacct``, ``scontrol``) failed.
+
+    The message names the command, quotes the tail of its stderr and says what to do next.
+    """
+
+    def __init__(self, command: str, stderr_tail: str, hint: str) -> None:
+        super().__init__(command, stderr_tail, hint)
+        self.command = command
+        self.stderr_tail = stderr_tail
+        self.hint = hint
+
+    def __str__(self) -> str:
+        said = f": {self.stderr_tail}" if self.stderr_tail else ""
+        return f"{self.command} failed{said}; {self.hint}"
+
+
+class TaskError(CgscaleError, ValueError):
+    """An array task cannot find its run: the list file is missing or the index is out of range."""
+
+    exit_code = 2
+
+    def __init__(self, path: str | Path, problem: str) -> None:
+        super().__init__(path, problem)
+        self.path = str(path)
+        self.problem = problem
+
+    def __str__(self) -> str:
+        return f"{self.path}: {self.problem}"
