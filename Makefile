@@ -18,5 +18,7 @@ lint: setup
 	$(VENV)/bin/ruff check cgscale tests bench docs
 
 bench: setup
+	$(VENV)/bin/python -m pip install -q -e ".[dev,bench]"
 	$(VENV)/bin/python bench/bench_packing.py
+	$(VENV)/bin/python bench/bench_parse.py
 	$(VENV)/bin/python bench/bench_campaign.py

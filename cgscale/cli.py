@@ -303,6 +303,12 @@ def run_command(
     display.summary(result)
     if received:
         raise typer.Exit(128 + received[0])
+    if any(r.status == "done" for r in result.results):
+        from cgscale.stats import build_report
+
+        with reporting():
+            report = build_report(result.campaign_dir)
+        typer.echo(f"report: {report.results_dir} ({len(report.files)} files)")
     if not result.all_done:
         raise typer.Exit(1)
 
@@ -318,22 +324,31 @@ def status(
     with reporting():
         root = find_campaign_dir(directory)
         statuses = campaign_status(root)
+        batch = _slurm_states(root)
     if as_json:
         _print_json(
             {
                 "campaign_dir": str(root),
                 "counts": counts(statuses),
-                "runs": [s.to_json() for s in statuses],
+                "runs": [
+                    {**s.to_json(), **({"slurm": _state_value(batch, s.run_id)} if batch else {})}
+                    for s in statuses
+                ],
             }
         )
         return
     table = Table(title=f"{root}: {len(statuses)} runs")
-    for column in ("run id", "state", "rule", "h", "seed", "attempt", "wall (s)", "reason"):
+    columns = ["run id", "state", "rule", "h", "seed", "attempt", "wall (s)", "reason"]
+    if batch:
+        columns.insert(2, "slurm")
+    for column in columns:
         table.add_column(column, overflow="fold")
     for s in statuses:
+        slurm_cell = [_state_value(batch, s.run_id) or ""] if batch else []
         table.add_row(
             s.run_id,
             s.state.value,
+            *slurm_cell,
             s.rule or "",
             "" if s.factor is None else f"{s.factor:g}",
             "" if s.seed is None else str(s.seed),
@@ -344,6 +359,28 @@ def status(
     stdout.print(table)
     summary = ", ".join(f"{n} {k}" for k, n in counts(statuses).items() if n)
     typer.echo(summary or "no runs")
+
+
+def _slurm_states(root: Path) -> dict[str, Any] | None:
+    """Slurm's state of each submitted run, or None if nothing was submitted."""
+    if not (root / "slurm" / "jobs.json").is_file():
+        return None
+    from cgscale.dispatch.errors import ExecutableError, SlurmError
+    from cgscale.dispatch.slurm import slurm_states
+
+    try:
+        return slurm_states(root)
+    except (SlurmError, ExecutableError) as exc:
+        stderr.print(
+            f"[yellow]warning:[/yellow] {escape(str(exc))}; showing the records only",
+            highlight=False,
+        )
+        return {}
+
+
+def _state_value(states: dict[str, Any] | None, run_id: str) -> str | None:
+    state = (states or {}).get(run_id)
+    return None if state is None else str(state.value)
 
 
 @app.command("run-one")
@@ -483,6 +520,9 @@ def _number_or_text(text: str) -> float | str:
         return float(text)
     except ValueError:
         return text
+
+
+from cgscale import cli_batch, cli_report  # noqa: E402, F401  (register their commands)
 
 
 def main() -> None:

@@ -121,6 +121,8 @@ def test_sigint_stops_every_child(tmp_path: Path) -> None:
     need_liggghts()
     proc = _cgscale("run", str(TINY8), "--out", str(tmp_path), "--quiet", "--workers", "2")
     _wait_for(lambda: len(_liggghts_in(tmp_path)) == 2, 60, "two running liggghts")
+    running = json.loads(CliRunner().invoke(app, ["status", str(tmp_path), "--json"]).stdout)
+    assert running["counts"]["running"] == 2
     proc.send_signal(signal.SIGINT)
     out, err = proc.communicate(timeout=60)
     assert proc.returncode == 130, err

@@ -206,7 +206,9 @@ def test_invalid_fix_style_failed(tmp_path: Path) -> None:
     assert record["exit_code"] == 1
     assert record["signal"] is None
     assert record["status"] == "failed"
-    assert record["screen_tail"][-1].startswith("ERROR: Invalid fix style")
+    # LIGGGHTS 3.8 sometimes prints the error a second time with garbage bytes in place of
+    # the message (a dangling string); the first, intact line is the one quoted
+    assert any(line.startswith("ERROR: Invalid fix style") for line in record["screen_tail"])
     assert len(record["screen_tail"]) <= 30
     assert record["steps"] is None
     assert not (run_dir / DONE).exists()

@@ -629,7 +629,8 @@ def run_one(
         attempt = _set_aside_outputs(spec)
 
         ex = _execute(argv, run_dir, timeout, kill_grace, cancel)
-        if ex.cancelled:
+        # stopped by us, even if LIGGGHTS exited by itself first (it got the signal too)
+        if ex.cancelled or (cancel is not None and cancel.is_set()):
             record = {
                 "run_id": spec.run_id,
                 "status": "interrupted",

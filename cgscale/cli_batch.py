@@ -1,0 +1,199 @@
+"""``cgscale submit`` and ``cgscale run-task``: Slurm job arrays, on :data:`cgscale.cli.app`.
+
+Importing this module registers the commands (``cgscale.cli`` imports it). It only parses
+arguments and calls :mod:`cgscale.dispatch.slurm`.
+"""
+
+from __future__ import annotations
+
+import json
+import signal
+import threading
+from pathlib import Path
+from typing import Annotated, Any
+
+import typer
+from rich.markup import escape
+
+from cgscale.cli import _warn_not_quasi_static, app, reporting, stderr
+
+
+@app.command("submit")
+def submit_command(
+    campaign: Annotated[Path, typer.Argument(help="Campaign YAML file.")],
+    out: Annotated[Path, typer.Option("--out", help="Output directory.")] = Path("runs"),
+    partition: Annotated[
+        str | None, typer.Option(help="Slurm partition; default: the cluster's default.")
+    ] = None,
+    time: Annotated[
+        str | None,
+        typer.Option(
+            help="Time limit per run: a Slurm time (90, 1:30:00, 1-00:00:00) or '90 min'; "
+            "default: the campaign's execution.timeout + 5 min."
+        ),
+    ] = None,
+    array_limit: Annotated[
+        int | None,
+        typer.Option(help="Most tasks per array; default: Slurm's MaxArraySize - 1 (or 1000)."),
+    ] = None,
+    throttle: Annotated[
+        int | None, typer.Option(help="At most K tasks of an array at once (--array=...%K).")
+    ] = None,
+    sbatch_option: Annotated[
+        list[str] | None,
+        typer.Option("--sbatch", help="Extra sbatch option, repeatable (--sbatch=--mem=2G)."),
+    ] = None,
+    dry_run: Annotated[
+        bool,
+        typer.Option(
+            "--dry-run", help="Print the scripts and sbatch commands; write and submit nothing."
+        ),
+    ] = False,
+    resubmit_failed: Annotated[
+        bool,
+        typer.Option(
+            "--resubmit-failed",
+            help="Submit only runs that failed or have no record and are not queued or running.",
+        ),
+    ] = False,
+) -> None:
+    """Render the campaign and submit its unfinished runs to Slurm as job arrays."""
+    from cgscale.dispatch.errors import DispatchError
+    from cgscale.dispatch.slurm import (
+        Execution,
+        SlurmOptions,
+        active_runs,
+        parse_time_limit,
+        runs_to_submit,
+        submit,
+    )
+    from cgscale.spec.load import load_campaign
+
+    with reporting():
+        spec = load_campaign(campaign)
+        options = SlurmOptions(
+            partition=partition,
+            time=parse_time_limit(time) if time is not None else None,
+            array_limit=array_limit,
+            throttle=throttle,
+            extra=tuple(sbatch_option or ()),
+        )
+        execution = Execution(mpi_ranks=spec.execution.mpi_ranks, timeout_s=spec.execution.timeout)
+        root = out / spec.campaign
+        if dry_run:  # nothing rendered: the run ids come from the run matrix
+            from cgscale.expand import expand
+
+            plans = expand(spec)
+        else:
+            from cgscale.deck.render import render_campaign
+
+            plans = [r.plan for r in render_campaign(spec, out)]
+        _warn_not_quasi_static(plans)
+        all_ids = [p.run_id for p in plans]
+        chosen = runs_to_submit(root, all_ids, resubmit_failed)
+        if not resubmit_failed and chosen:
+            busy = active_runs(root, chosen)
+            if busy:
+                first = ", ".join(f"{r} ({s.value})" for r, s in list(busy.items())[:3])
+                raise DispatchError(
+                    f"{len(busy)} of these runs are already queued or running in Slurm "
+                    f"({first}); wait for them, or pass --resubmit-failed to submit only the "
+                    "failed and missing runs that are not"
+                )
+        if not chosen:
+            typer.echo(f"{root}: nothing to submit ({_summary(root, all_ids)})")
+            return
+        result = submit(root, chosen, options, dry_run=dry_run, execution=execution)
+
+    if dry_run:
+        for array in result.arrays:
+            typer.echo(f"# ---- {array.plan.script} (would be written)")
+            typer.echo(array.script_text, nl=False)
+            typer.echo(f"# ---- {array.plan.list_file} (would be written)")
+            typer.echo("".join(f"{r}\n" for r in array.plan.run_ids), nl=False)
+            typer.echo(f"# ---- submit command\n{array.command_line}")
+        typer.echo(
+            f"dry run: {len(chosen)} of {len(all_ids)} runs in {len(result.arrays)} array(s); "
+            "nothing rendered, written or submitted"
+        )
+        return
+    typer.echo(
+        f"{root}: submitted {len(chosen)} of {len(all_ids)} runs in {len(result.arrays)} array(s)"
+    )
+    for array in result.arrays:
+        cluster = f" on cluster {array.cluster}" if array.cluster else ""
+        typer.echo(
+            f"  job {array.job_id}{cluster}: {len(array.plan.run_ids)} runs, {array.plan.script}"
+        )
+
+
+def _summary(root: Path, run_ids: list[str]) -> str:
+    done = sum((root / "runs" / r / "DONE.json").exists() for r in run_ids)
+    rest = len(run_ids) - done
+    return f"{done} of {len(run_ids)} runs done" + (
+        f", {rest} queued or running in Slurm" if rest else ""
+    )
+
+
+@app.command("run-task")
+def run_task_command(
+    campaign_dir: Annotated[Path, typer.Argument(help="The campaign directory OUT/<campaign>.")],
+    list_file: Annotated[Path, typer.Option("--list", help="The array's run-id list file.")],
+    index: Annotated[int, typer.Option("--index", help="The array task id (0-based line).")],
+    liggghts: Annotated[str, typer.Option(help="The LIGGGHTS executable.")] = "liggghts",
+) -> None:
+    """One array task: run the INDEX-th run of the list file; exit 0 if done, 1 if not.
+
+    SIGTERM (scancel, the job's time limit) stops the run with an INTERRUPTED.json record."""
+    from cgscale.dispatch.errors import TaskError
+    from cgscale.dispatch.run_one import STATEPOINT, run_one
+    from cgscale.dispatch.slurm import task_run_id
+
+    with reporting():
+        run_id = task_run_id(list_file, index)
+        run_dir = campaign_dir / "runs" / run_id
+        if not (run_dir / STATEPOINT).is_file():
+            raise TaskError(
+                run_dir, f"run {run_id} (line {index + 1} of {list_file}) is not rendered"
+            )
+        settings: dict[str, Any] = {}
+        try:
+            settings = json.loads((run_dir / STATEPOINT).read_text()).get("execution") or {}
+        except (json.JSONDecodeError, AttributeError):
+            settings = {}  # run_one reports the broken statepoint itself
+        # scancel and Slurm's time limit send SIGTERM: stop LIGGGHTS and leave a record
+        cancel = threading.Event()
+        previous = signal.signal(signal.SIGTERM, lambda signum, frame: cancel.set())
+        try:
+            outcome = run_one(
+                run_dir,
+                liggghts=liggghts,
+                mpi_ranks=int(settings.get("mpi_ranks") or 1),
+                timeout=settings.get("timeout_s"),
+                cancel=cancel,
+            )
+        finally:
+            signal.signal(signal.SIGTERM, previous)
+    rec = outcome.record
+    if outcome.ok:
+        reused = " (already done)" if outcome.reused else ""
+        typer.echo(
+            f"run-task {index}: {run_dir}: done{reused}, {rec.get('steps')} steps in "
+            f"{rec.get('wall_s', 0):.1f} s"
+        )
+        return
+    # Slurm signals every process of the task, LIGGGHTS too, which may record its own error
+    why = "SIGTERM from Slurm (scancel or time limit); " if cancel.is_set() else ""
+    stderr.print(
+        f"[red]{outcome.status}:[/red] {escape(str(run_dir))}: {why}{escape(str(outcome.reason))}",
+        highlight=False,
+    )
+    raise typer.Exit(1)
+
+
+def main() -> None:
+    app()
+
+
+if __name__ == "__main__":
+    main()

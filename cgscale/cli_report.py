@@ -1,0 +1,55 @@
+"""``cgscale report``: rebuild a campaign's results/ from its run directories.
+
+Registered on :data:`cgscale.cli.app` when this module is imported (``cgscale.cli`` imports
+it). Only argument parsing and printing live here; the work is
+:func:`cgscale.stats.build_report`.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Annotated
+
+import typer
+
+from cgscale.cli import app, reporting
+
+
+@app.command()
+def report(
+    campaign_dir: Annotated[
+        Path, typer.Argument(help="A rendered campaign directory (OUT/<campaign>).")
+    ],
+    measure: Annotated[
+        str | None,
+        typer.Option(
+            help="Force measure: average_contact_force (3D, default) or "
+            "average_contact_force_2d (per unit thickness, as the paper's PFC2D)."
+        ),
+    ] = None,
+    series: Annotated[
+        str,
+        typer.Option(help="Force series of the gradient: dump (exact mean) or thermo."),
+    ] = "dump",
+    figures: Annotated[
+        bool, typer.Option("--figures/--no-figures", help="Draw Figures 4-6.")
+    ] = True,
+) -> None:
+    """Rebuild CAMPAIGN_DIR/results/ (Table 3, errors, Figures 4-6) from the runs; idempotent."""
+    from cgscale.stats import build_report
+
+    with reporting():
+        summary = build_report(campaign_dir, measure=measure, series=series, figures=figures)
+    typer.echo(
+        f"{summary.results_dir}: {summary.n_used} runs used, {len(summary.excluded)} excluded, "
+        f"measure {summary.measure}"
+    )
+    for entry in summary.excluded:
+        typer.echo(
+            f"  excluded {entry.run_id} (h={entry.h:g} seed={entry.seed}): "
+            f"{entry.status}: {entry.reason}"
+        )
+    for note in summary.notes:
+        typer.echo(f"  note: {note}")
+    for path in summary.files:
+        typer.echo(f"  {path}")

@@ -1,0 +1,407 @@
+"""Campaign statistics from the run directories alone: samples, Table 3, errors, trends.
+
+Inputs are ``campaign.json`` (the spec and the planned runs) and ``runs/<run_id>/`` (each
+with ``statepoint.json`` and, when finished, ``DONE.json`` and its outputs). Nothing else is
+consulted, so the results can be rebuilt at any time.
+
+**Theory value** (paper Sec. 4, Eqs. 34-35). For a rule and a scale factor h,
+``G_theory(h) = lambda_F(h) * mean(G at h = 1)``, where the mean is over every finished h = 1
+sample of the same rule and lambda_F is the scaling engine's factor of the force measure's
+quantity (``contact_force``) in its convention: 3D (``average_contact_force``, h^2 under
+``exact``, Eq. 34) or per unit thickness (``average_contact_force_2d``, h, Eq. 35, the
+paper's PFC2D numbers). Both conventions give the same relative errors in this deck, since
+the per-thickness force is the 3D force over t = 2 r_max, itself scaled by h.
+
+**Relative error** (Eq. 36). Eq. 36 writes ``err = |G_theory - G_average| / G_theory`` with
+G_average the mean of n samples (Table 3). Figures 5 and 6 plot "the average of the relative
+error" and "the variance of the relative error", which only make sense over a set of
+per-sample errors. So, for the first n samples (ordered by seed) at each h:
+
+- ``err_i = |G_theory - G_i| / G_theory`` for every sample i;
+- ``mean_err`` = the mean of the err_i (Fig. 5) and ``var_err`` their sample variance
+  (ddof = 1, Fig. 6; NaN, written empty, for a single sample);
+- ``err_of_mean`` = Eq. 36 read literally, |G_theory - mean_i G_i| / G_theory, kept beside
+  them (it is <= mean_err by the triangle inequality);
+- ``ci_lo``/``ci_hi``: the percentile bootstrap 95 % interval of mean_err
+  (:data:`BOOTSTRAP_RESAMPLES` resamples, a generator seeded from :data:`BOOTSTRAP_SEED`,
+  the rule, h and n: deterministic);
+- the trend: OLS of the per-sample err_i against h over every h != 1 (at h = 1 the theory is
+  built from the very samples it is compared with, so its "error" is their scatter, not a
+  coarse-graining error), slope with a 95 % t-interval (n_points - 2 dof).
+"""
+
+from __future__ import annotations
+
+import json
+import math
+from dataclasses import dataclass
+from fractions import Fraction
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import pandas as pd
+
+from cgscale.errors import CgscaleError
+from cgscale.scaling.rules import get_rule
+from cgscale.stats.curve import STATEPOINT_FILE, build_curve, fit_gradient, write_curve
+from cgscale.stats.errors import StatsError
+
+CAMPAIGN_FILE = "campaign.json"
+DEFAULT_MEASURE = "average_contact_force"
+#: The force measures of the biaxial deck, used when a statepoint does not list them.
+DEFAULT_MEASURES = {
+    "average_contact_force": {"quantity": "contact_force", "plane": False},
+    "average_contact_force_2d": {"quantity": "contact_force", "plane": True},
+}
+BOOTSTRAP_RESAMPLES = 10_000
+BOOTSTRAP_SEED = 20_240_613
+CONFIDENCE = 0.95
+
+SAMPLE_COLUMNS = (
+    "run_id",
+    "rule",
+    "h",
+    "seed",
+    "gradient",
+    "gradient_se",
+    "r2",
+    "n_points",
+    "series",
+    "gradient_thermo",
+    "rel_error",
+    "n_particles",
+    "wall_s",
+)
+ERROR_COLUMNS = (
+    "rule",
+    "h",
+    "n",
+    "n_used",
+    "reference",
+    "theory",
+    "mean_gradient",
+    "err_of_mean",
+    "mean_err",
+    "var_err",
+    "ci_lo",
+    "ci_hi",
+    "trend_slope",
+    "trend_slope_lo",
+    "trend_slope_hi",
+    "trend_intercept",
+    "trend_r2",
+    "trend_points",
+)
+TREND_COLUMNS = (
+    "rule",
+    "n",
+    "n_points",
+    "n_scales",
+    "slope",
+    "slope_se",
+    "slope_lo",
+    "slope_hi",
+    "intercept",
+    "r2",
+    "p_value",
+)
+
+
+@dataclass(frozen=True)
+class Measure:
+    """The force measure the gradients are taken of, and its scaling quantity."""
+
+    name: str
+    quantity: str
+    plane: bool
+
+    @property
+    def convention(self) -> str:
+        return "2D" if self.plane else "3D"
+
+    def exponent(self, rule: str) -> Fraction:
+        return get_rule(rule).exponent(self.quantity, plane=self.plane)
+
+    def factor_text(self, rule: str) -> str:
+        e = self.exponent(rule)
+        return "1" if e == 0 else ("h" if e == 1 else f"h^{e}")
+
+    def factor(self, rule: str, h: float) -> float:
+        return get_rule(rule).factor(self.quantity, h, plane=self.plane)
+
+    def describe(self, rule: str) -> str:
+        return f"{self.name}, {self.quantity}, {self.convention}, {self.factor_text(rule)}"
+
+
+@dataclass(frozen=True)
+class RunEntry:
+    """One planned run and what its directory says about it."""
+
+    run_id: str
+    rule: str
+    h: float
+    seed: int
+    status: str
+    """``done``, ``failed``, ``interrupted``, ``pending`` (rendered, no record), ``missing``
+    (no directory) or ``unusable`` (done, but its outputs cannot be analysed)."""
+    reason: str = ""
+    n_particles: int | None = None
+    wall_s: float | None = None
+
+    def to_json(self) -> dict[str, Any]:
+        return {
+            "run_id": self.run_id,
+            "rule": self.rule,
+            "h": self.h,
+            "seed": self.seed,
+            "status": self.status,
+            "reason": self.reason,
+        }
+
+
+@dataclass(frozen=True)
+class Settings:
+    """What the analysis needs from the campaign's ``analysis`` keys (or the caller)."""
+
+    window: tuple[float, float]
+    sample_counts: tuple[int, ...]
+    rules: tuple[str, ...]
+    scale_factors: tuple[float, ...]
+    measure: Measure
+    series: str = "dump"
+
+
+def is_reference(h: float) -> bool:
+    return math.isclose(h, 1.0, rel_tol=0.0, abs_tol=1e-12)
+
+
+def _read_json(path: Path) -> dict[str, Any] | None:
+    try:
+        data = json.loads(path.read_text(encoding="utf-8"))
+    except FileNotFoundError:
+        return None
+    except (OSError, UnicodeDecodeError, json.JSONDecodeError) as exc:
+        raise StatsError(path, f"unreadable JSON ({exc})") from exc
+    if not isinstance(data, dict):
+        raise StatsError(path, "not a JSON object")
+    return data
+
+
+def load_index(campaign_dir: Path) -> dict[str, Any]:
+    """``campaign.json`` of a rendered campaign directory."""
+    index = _read_json(campaign_dir / CAMPAIGN_FILE)
+    if index is None:
+        raise StatsError(
+            campaign_dir,
+            f"no {CAMPAIGN_FILE}: not a campaign directory (`cgscale render` writes it)",
+        )
+    if not isinstance(index.get("spec"), dict) or not isinstance(index.get("runs"), list):
+        raise StatsError(campaign_dir / CAMPAIGN_FILE, "needs 'spec' and 'runs'")
+    return index
+
+
+def settings_from(
+    index: dict[str, Any],
+    *,
+    measure: str | None = None,
+    window: tuple[float, float] | None = None,
+    sample_counts: tuple[int, ...] | None = None,
+    series: str = "dump",
+    measures: dict[str, Any] | None = None,
+) -> Settings:
+    """The analysis settings: the caller's, else the campaign spec's."""
+    spec = index["spec"]
+    analysis = spec.get("analysis") or {}
+    where = "campaign.json: spec.analysis"
+    try:
+        win = tuple(float(v) for v in (window or analysis.get("strain_window") or (0.0, 0.005)))
+        counts = tuple(int(v) for v in (sample_counts or analysis.get("sample_counts") or (5,)))
+    except (TypeError, ValueError) as exc:
+        raise StatsError(where, f"strain_window / sample_counts: {exc}") from None
+    if len(win) != 2 or not 0 <= win[0] < win[1]:
+        raise StatsError(where, f"strain_window must be [start, end], 0 <= start < end: {win}")
+    if not counts or any(n < 1 for n in counts):
+        raise StatsError(where, f"sample_counts must be integers >= 1: {counts}")
+    rules = spec.get("rule") or []
+    rules = (rules,) if isinstance(rules, str) else tuple(rules)
+    catalogue = measures or DEFAULT_MEASURES
+    name = measure or DEFAULT_MEASURE
+    if name not in catalogue:
+        raise StatsError(
+            "--measure", f"unknown force measure {name!r}; valid: {', '.join(sorted(catalogue))}"
+        )
+    decl = catalogue[name]
+    return Settings(
+        window=(win[0], win[1]),
+        sample_counts=tuple(sorted(set(counts))),
+        rules=tuple(rules),
+        scale_factors=tuple(sorted(float(h) for h in spec.get("scale_factors") or ())),
+        measure=Measure(name, str(decl["quantity"]), bool(decl.get("plane", False))),
+        series=series,
+    )
+
+
+def discover_runs(campaign_dir: Path, index: dict[str, Any]) -> tuple[list[RunEntry], list[str]]:
+    """Every planned run with its status, and the run directories not in ``campaign.json``."""
+    runs_dir = campaign_dir / "runs"
+    entries: list[RunEntry] = []
+    planned: set[str] = set()
+    for plan in index["runs"]:
+        run_id = str(plan["run_id"])
+        planned.add(run_id)
+        run_dir = runs_dir / run_id
+        base = {
+            "run_id": run_id,
+            "rule": str(plan["rule"]),
+            "h": float(plan["factor"]),
+            "seed": int(plan["seed"]),
+        }
+        if not run_dir.is_dir():
+            entries.append(RunEntry(**base, status="missing", reason="no run directory"))
+            continue
+        statepoint = _read_json(run_dir / STATEPOINT_FILE) or {}
+        n_particles = statepoint.get("n_particles")
+        done = _read_json(run_dir / "DONE.json")
+        if done is not None:
+            wall = done.get("wall_s")
+            entries.append(
+                RunEntry(
+                    **base,
+                    status="done",
+                    n_particles=int(n_particles) if n_particles is not None else None,
+                    wall_s=float(wall) if wall is not None else None,
+                )
+            )
+            continue
+        for name, status in (("FAILED.json", "failed"), ("INTERRUPTED.json", "interrupted")):
+            record = _read_json(run_dir / name)
+            if record is not None:
+                reason = " ".join(str(record.get("reason") or status).split())
+                entries.append(RunEntry(**base, status=status, reason=reason))
+                break
+        else:
+            entries.append(RunEntry(**base, status="pending", reason="no DONE.json"))
+    extra = (
+        sorted(p.name for p in runs_dir.iterdir() if p.is_dir() and p.name not in planned)
+        if runs_dir.is_dir()
+        else []
+    )
+    entries.sort(key=lambda e: (e.rule, e.h, e.seed, e.run_id))
+    return entries, extra
+
+
+def analyse_runs(
+    campaign_dir: Path, entries: list[RunEntry], settings: Settings, *, write: bool = True
+) -> tuple[pd.DataFrame, dict[str, pd.DataFrame], list[RunEntry]]:
+    """Curves and gradients of the done runs: ``(samples, curves by run id, entries)``.
+
+    A done run whose outputs cannot be parsed becomes ``unusable`` (with the reason) in the
+    returned entries and is left out of the samples.
+    """
+    rows: list[dict[str, Any]] = []
+    curves: dict[str, pd.DataFrame] = {}
+    out: list[RunEntry] = []
+    for entry in entries:
+        if entry.status != "done":
+            out.append(entry)
+            continue
+        run_dir = campaign_dir / "runs" / entry.run_id
+        try:
+            curve = build_curve(run_dir)
+            g = fit_gradient(
+                curve,
+                settings.window,
+                plane=settings.measure.plane,
+                series=settings.series,
+                where=run_dir,
+            )
+            gt = fit_gradient(
+                curve, settings.window, plane=settings.measure.plane, series="thermo", where=run_dir
+            )
+        except CgscaleError as exc:
+            reason = " ".join(str(exc).split())
+            out.append(RunEntry(**{**entry.to_json(), "status": "unusable", "reason": reason}))
+            continue
+        if write:
+            write_curve(run_dir, curve)
+        curves[entry.run_id] = curve
+        out.append(entry)
+        rows.append(
+            {
+                "run_id": entry.run_id,
+                "rule": entry.rule,
+                "h": entry.h,
+                "seed": entry.seed,
+                "gradient": g.value,
+                "gradient_se": g.stderr,
+                "r2": g.r2,
+                "n_points": g.n_points,
+                "series": g.series,
+                "gradient_thermo": gt.value,
+                "rel_error": math.nan,
+                "n_particles": entry.n_particles,
+                "wall_s": entry.wall_s,
+            }
+        )
+    samples = pd.DataFrame(rows, columns=list(SAMPLE_COLUMNS))
+    samples["n_particles"] = samples["n_particles"].astype("Int64")
+    samples["n_points"] = samples["n_points"].astype("Int64")
+    samples = samples.sort_values(["rule", "h", "seed", "run_id"], kind="stable")
+    return samples.reset_index(drop=True), curves, out
+
+
+def reference_means(samples: pd.DataFrame) -> dict[str, float]:
+    """Mean h = 1 gradient of every rule that has h = 1 samples."""
+    ref = samples[samples["h"].map(is_reference)]
+    return {str(rule): float(g.mean()) for rule, g in ref.groupby("rule")["gradient"]}
+
+
+def theory(settings: Settings, means: dict[str, float], rule: str, h: float) -> float:
+    if rule not in means:
+        return math.nan
+    return settings.measure.factor(rule, h) * means[rule]
+
+
+def with_errors(samples: pd.DataFrame, settings: Settings) -> pd.DataFrame:
+    """``samples`` with ``rel_error`` filled where the rule has a theory value."""
+    means = reference_means(samples)
+    out = samples.copy()
+    th = np.array(
+        [theory(settings, means, r, h) for r, h in zip(out["rule"], out["h"], strict=True)],
+        dtype=np.float64,
+    )
+    out["rel_error"] = np.abs(th - out["gradient"].to_numpy(np.float64)) / th
+    return out
+
+
+def first_samples(group: pd.DataFrame, n: int) -> pd.DataFrame:
+    return group.sort_values(["seed", "run_id"], kind="stable").head(n)
+
+
+def table3(samples: pd.DataFrame, settings: Settings) -> pd.DataFrame:
+    """Per rule and h: theory value and the mean gradient of the first n samples."""
+    means = reference_means(samples)
+    rows: list[dict[str, Any]] = []
+    pairs = {(r, h) for r in settings.rules for h in settings.scale_factors}
+    pairs |= {(str(r), float(h)) for r, h in zip(samples["rule"], samples["h"], strict=True)}
+    for rule, h in sorted(pairs):
+        group = samples[(samples["rule"] == rule) & (samples["h"] == h)]
+        row: dict[str, Any] = {
+            "rule": rule,
+            "h": h,
+            "measure": settings.measure.name,
+            "quantity": settings.measure.quantity,
+            "convention": settings.measure.convention,
+            "factor": settings.measure.factor_text(rule),
+            "lambda_F": settings.measure.factor(rule, h),
+            "n_samples": len(group),
+            "reference_mean": means.get(rule, math.nan),
+            "theory": theory(settings, means, rule, h),
+        }
+        for n in settings.sample_counts:
+            first = first_samples(group, n)
+            row[f"mean_n{n}"] = float(first["gradient"].mean()) if len(first) else math.nan
+            row[f"used_n{n}"] = len(first)
+        rows.append(row)
+    return pd.DataFrame(rows)

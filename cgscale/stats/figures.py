@@ -1,0 +1,195 @@
+"""Figures 4-6 of the paper from the statistics tables (matplotlib, Agg, fixed style)."""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+
+import matplotlib
+import matplotlib.style
+import numpy as np
+import pandas as pd
+from matplotlib.axes import Axes
+from matplotlib.figure import Figure
+
+from cgscale.stats.campaign import Settings, is_reference
+from cgscale.stats.curve import force_columns
+
+STYLE = {
+    "figure.dpi": 100,
+    "savefig.dpi": 120,
+    "font.size": 9,
+    "font.family": "DejaVu Sans",
+    "axes.grid": True,
+    "grid.alpha": 0.3,
+    "lines.linewidth": 1.0,
+}
+#: PNG metadata: no software version or date, so reruns give the same bytes.
+METADATA = {"Software": None}
+#: Points of the strain grid on which the h = 1 mean curve is taken for the theory markers.
+THEORY_POINTS = 11
+
+
+def _save(fig: Figure, path: Path) -> Path:
+    """Save through the Agg canvas (no pyplot: no global figure state)."""
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fig.savefig(path, format="png", metadata=METADATA)
+    return path
+
+
+def _column(samples: pd.DataFrame, run_id: str, settings: Settings) -> str:
+    exact, thermo = force_columns(settings.measure.plane)
+    series = samples.loc[samples["run_id"] == run_id, "series"]
+    return thermo if len(series) and series.iloc[0] == "thermo" else exact
+
+
+def _curve_xy(curve: pd.DataFrame, column: str) -> tuple[np.ndarray, np.ndarray]:
+    rows = curve[curve[column].notna() & curve["strain"].notna()]
+    return rows["strain"].to_numpy(np.float64), rows[column].to_numpy(np.float64)
+
+
+def fig4_force_strain(
+    samples: pd.DataFrame, curves: dict[str, pd.DataFrame], settings: Settings, path: Path
+) -> Path:
+    """Every sample's force-strain curve, one panel per (rule, h); theory as red circles:
+    the h = 1 mean curve times lambda_F(h)."""
+    rules = sorted(set(samples["rule"])) or list(settings.rules)
+    hs = sorted(set(samples["h"])) or list(settings.scale_factors)
+    unit = "N/m" if settings.measure.plane else "N"
+    with matplotlib.style.context("default"), matplotlib.rc_context(STYLE):
+        fig = Figure(figsize=(3.2 * max(1, len(hs)), 2.8 * len(rules)))
+        axes = fig.subplots(len(rules), max(1, len(hs)), squeeze=False, sharex=True)
+        for i, rule in enumerate(rules):
+            of_rule = samples[samples["rule"] == rule]
+            ref = of_rule[of_rule["h"].map(is_reference)]
+            grid, ref_mean = _reference_curve(ref, curves, settings)
+            for j, h in enumerate(hs):
+                ax = axes[i][j]
+                group = of_rule[of_rule["h"] == h].sort_values("seed")
+                for run_id in group["run_id"]:
+                    x, y = _curve_xy(curves[run_id], _column(samples, run_id, settings))
+                    ax.plot(x, y, lw=0.8, alpha=0.8)
+                if ref_mean is not None:
+                    ax.plot(
+                        grid,
+                        settings.measure.factor(rule, h) * ref_mean,
+                        "o",
+                        mfc="none",
+                        mec="red",
+                        ms=4,
+                        label="theory",
+                    )
+                    ax.legend(loc="upper left", fontsize=7)
+                else:
+                    ax.text(
+                        0.5,
+                        0.9,
+                        "no h = 1 runs: no theory",
+                        transform=ax.transAxes,
+                        ha="center",
+                        fontsize=7,
+                    )
+                ax.axvspan(*settings.window, color="0.9", zorder=0)
+                ax.set_title(f"{rule}, h = {h:g} ({len(group)} samples)")
+                ax.set_xlabel("axial strain")
+                if j == 0:
+                    ax.set_ylabel(f"{settings.measure.name} [{unit}]")
+        fig.tight_layout()
+        return _save(fig, path)
+
+
+def _reference_curve(
+    ref: pd.DataFrame, curves: dict[str, pd.DataFrame], settings: Settings
+) -> tuple[np.ndarray, np.ndarray | None]:
+    xs = []
+    for run_id in ref["run_id"]:
+        xs.append(_curve_xy(curves[run_id], _column(ref, run_id, settings)))
+    xs = [(x, y) for x, y in xs if x.size >= 2]
+    if not xs:
+        return np.empty(0), None
+    top = min(float(x.max()) for x, _ in xs)
+    bottom = max(0.0, max(float(x.min()) for x, _ in xs))
+    grid = np.linspace(bottom, top, THEORY_POINTS)
+    mean = np.mean([np.interp(grid, x, y) for x, y in xs], axis=0)
+    return grid, mean
+
+
+def _panels(settings: Settings) -> tuple[Figure, list[Axes]]:
+    k = len(settings.sample_counts)
+    fig = Figure(figsize=(3.4 * k, 3.0))
+    axes = fig.subplots(1, k, squeeze=False)
+    return fig, list(axes[0])
+
+
+def fig5_error_vs_scale(
+    errors: pd.DataFrame, trends: pd.DataFrame, settings: Settings, path: Path
+) -> Path:
+    """Mean relative error vs h, one panel per n: bootstrap CI as bars, the OLS trend."""
+    with matplotlib.style.context("default"), matplotlib.rc_context(STYLE):
+        fig, axes = _panels(settings)
+        for ax, n in zip(axes, settings.sample_counts, strict=True):
+            rows = errors[(errors["n"] == n) & ~errors["reference"].astype(bool)]
+            used = sorted(set(rows["n_used"])) if len(rows) else []
+            for rule in sorted(set(rows["rule"])):
+                r = rows[rows["rule"] == rule].sort_values("h")
+                y = r["mean_err"].to_numpy(np.float64)
+                lo = np.nan_to_num(y - r["ci_lo"].to_numpy(np.float64))
+                hi = np.nan_to_num(r["ci_hi"].to_numpy(np.float64) - y)
+                ax.errorbar(r["h"], y, yerr=[lo, hi], fmt="o", capsize=3, label=rule)
+                t = trends[(trends["rule"] == rule) & (trends["n"] == n)]
+                if len(t) and math.isfinite(float(t["slope"].iloc[0])):
+                    hh = np.array([r["h"].min(), r["h"].max()])
+                    ax.plot(
+                        hh,
+                        float(t["intercept"].iloc[0]) + float(t["slope"].iloc[0]) * hh,
+                        "--",
+                        lw=0.8,
+                        label=f"{rule} trend",
+                    )
+            if not len(rows):
+                ax.text(
+                    0.5,
+                    0.5,
+                    "no errors (no theory or no h > 1)",
+                    transform=ax.transAxes,
+                    ha="center",
+                    fontsize=8,
+                )
+            note = "" if not used or used == [n] else f" (used {', '.join(map(str, used))})"
+            ax.set_title(f"n = {n}{note}")
+            ax.set_xlabel("scale factor h")
+            ax.set_ylabel("mean relative error")
+            if len(rows):
+                ax.legend(fontsize=7)
+        fig.tight_layout()
+        return _save(fig, path)
+
+
+def fig6_variance_vs_scale(errors: pd.DataFrame, settings: Settings, path: Path) -> Path:
+    """Variance of the per-sample relative errors vs h, one panel per n."""
+    with matplotlib.style.context("default"), matplotlib.rc_context(STYLE):
+        fig, axes = _panels(settings)
+        for ax, n in zip(axes, settings.sample_counts, strict=True):
+            rows = errors[(errors["n"] == n) & ~errors["reference"].astype(bool)]
+            for rule in sorted(set(rows["rule"])):
+                r = rows[rows["rule"] == rule].sort_values("h")
+                ax.plot(r["h"], r["var_err"], "o-", label=rule)
+            if not len(rows) or rows["var_err"].isna().all():
+                ax.text(
+                    0.5,
+                    0.5,
+                    "no variance (fewer than 2 samples)",
+                    transform=ax.transAxes,
+                    ha="center",
+                    fontsize=8,
+                )
+            ax.set_title(f"n = {n}")
+            ax.set_xlabel("scale factor h")
+            ax.set_ylabel("variance of relative error")
+            if len(rows):
+                ax.legend(fontsize=7)
+        fig.tight_layout()
+        return _save(fig, path)
+
+
+__all__ = ["fig4_force_strain", "fig5_error_vs_scale", "fig6_variance_vs_scale"]

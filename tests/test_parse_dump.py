@@ -1,0 +1,366 @@
+"""The dump readers on real LIGGGHTS dumps (a tiny campaign run by the suite) and damaged copies.
+
+The session fixture :func:`tiny_campaign` (also used by ``test_stats.py``) renders
+``tests/campaigns/tiny.yaml`` with scale factors [1, 2] and 3 seeds and runs the 6 runs.
+"""
+
+from __future__ import annotations
+
+import gzip
+import shutil
+import subprocess
+import warnings
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+import pytest
+
+from cgscale.parse import ParseError, TruncatedLineWarning
+from cgscale.parse.dump import TruncatedDumpWarning, read_dump, read_dump_local
+from tests.conftest import ROOT, need_liggghts
+
+TINY = ROOT / "tests" / "campaigns" / "tiny.yaml"
+_CACHE: dict[str, Path] = {}
+
+
+def make_tiny_campaign(root: Path) -> Path:
+    """Render and run tiny.yaml with h = 1, 2 and 3 seeds under ``root``; the campaign dir."""
+    from cgscale.deck.render import render_campaign
+    from cgscale.dispatch.run_one import run_one
+    from cgscale.spec.load import load_campaign
+
+    text = TINY.read_text(encoding="utf-8")
+    text = text.replace("scale_factors: [1]", "scale_factors: [1, 2]").replace(
+        "seeds: 1\n", "seeds: 3\n"
+    )
+    assert "scale_factors: [1, 2]" in text and "seeds: 3\n" in text
+    spec_path = root / "tiny.yaml"
+    spec_path.write_text(text, encoding="utf-8")
+    rendered = render_campaign(load_campaign(spec_path), root / "out")
+    for r in rendered:
+        outcome = run_one(r.run_dir, timeout=300)
+        assert outcome.ok, (r.run_dir, outcome.reason)
+    return root / "out" / "tiny"
+
+
+@pytest.fixture(scope="session")
+def tiny_campaign(tmp_path_factory: pytest.TempPathFactory) -> Path:
+    """The finished tiny campaign directory (built once per session, shared by modules)."""
+    need_liggghts()
+    if "tiny" not in _CACHE:
+        _CACHE["tiny"] = make_tiny_campaign(tmp_path_factory.mktemp("tiny_campaign"))
+    return _CACHE["tiny"]
+
+
+@pytest.fixture(scope="session")
+def a_run(tiny_campaign: Path) -> Path:
+    return sorted((tiny_campaign / "runs").iterdir())[0]
+
+
+def plain_frames(path: Path, count_item: str) -> list[tuple[int, list[str], list[list[float]]]]:
+    """Reference reader, written plainly: (timestep, columns, rows)."""
+    lines = path.read_text().splitlines()
+    out = []
+    i = 0
+    while i < len(lines):
+        assert lines[i] == "ITEM: TIMESTEP"
+        step = int(lines[i + 1])
+        assert lines[i + 2] == f"ITEM: {count_item}"
+        n = int(lines[i + 3])
+        assert lines[i + 4].startswith("ITEM: BOX BOUNDS")
+        columns = lines[i + 8].split()[2:]
+        rows = [[float(v) for v in line.split()] for line in lines[i + 9 : i + 9 + n]]
+        out.append((step, columns, rows))
+        i += 9 + n
+    return out
+
+
+def frame_starts(path: Path) -> list[int]:
+    """0-based line index of every 'ITEM: TIMESTEP'."""
+    return [k for k, line in enumerate(path.read_text().splitlines()) if line == "ITEM: TIMESTEP"]
+
+
+# ---------------------------------------------------------------- real dumps
+
+
+def test_dump_local_matches_plain_reader(a_run: Path) -> None:
+    path = a_run / "contacts.dump"
+    expected = plain_frames(path, "NUMBER OF ENTRIES")
+    frames = list(read_dump_local(path))
+    assert len(frames) == len(expected) >= 3
+    for (step, columns, rows), frame in zip(expected, frames, strict=True):
+        assert frame.timestep == step
+        assert list(frame.data.columns) == columns
+        assert columns == ["c_pgl[1]", "c_pgl[2]", "c_pgl[4]", "c_pgl[5]", "c_pgl[6]", "c_pgl[7]"]
+        assert len(frame.data) == len(rows) > 0
+        np.testing.assert_array_equal(frame.data.to_numpy(), np.array(rows))
+    assert frames[0].data.attrs["box"][2][0] < 0 < frames[0].data.attrs["box"][2][1]
+
+
+def test_dump_local_frames_follow_the_loading(a_run: Path) -> None:
+    from cgscale.parse import iter_markers
+
+    start = next(m for m in iter_markers(a_run / "screen.txt") if m.event == "loading_start")
+    steps = [f.timestep for f in read_dump_local(a_run / "contacts.dump")]
+    assert steps[0] == int(start.fields["step"])
+    assert steps[-1] == int(start.fields["step"]) + int(start.fields["n_load"])
+    assert len(set(np.diff(steps))) == 1  # one dump interval
+
+
+def test_per_atom_dump_keeps_file_order_and_int_ids(a_run: Path) -> None:
+    import json
+
+    path = a_run / "particles_start.dump"
+    ((step, columns, rows),) = plain_frames(path, "NUMBER OF ATOMS")
+    (frame,) = list(read_dump(path))
+    assert frame.timestep == step
+    assert (
+        list(frame.data.columns)
+        == columns[:]
+        == ["id", "type", "x", "y", "z", "radius", "vx", "vy"]
+    )
+    n_particles = json.loads((a_run / "statepoint.json").read_text())["n_particles"]
+    assert len(frame.data) == n_particles
+    assert frame.data["id"].dtype == np.int64 and frame.data["type"].dtype == np.int64
+    ids = [int(r[0]) for r in rows]
+    assert frame.data["id"].tolist() == ids
+    assert ids != sorted(ids)  # LIGGGHTS writes them unsorted; the reader must not sort
+    np.testing.assert_array_equal(frame.data["x"].to_numpy(), [r[2] for r in rows])
+
+
+def test_per_atom_counts_vary_between_frames(a_run: Path, tmp_path: Path) -> None:
+    start = (a_run / "particles_start.dump").read_text().splitlines(keepends=True)
+    end = (a_run / "particles_end.dump").read_text().splitlines(keepends=True)
+    n = int(end[3])
+    keep = n - 17
+    end = [*end[:3], f"{keep}\n", *end[4 : 9 + keep]]  # a frame with fewer atoms
+    path = tmp_path / "two.dump"
+    path.write_text("".join(start + end))
+    frames = list(read_dump(path))
+    assert [len(f.data) for f in frames] == [int(start[3]), keep]
+    assert frames[1].data["id"].tolist() == [int(line.split()[0]) for line in end[9:]]
+
+
+# ---------------------------------------------------------------- zero-entry frames
+
+ZERO_DECK = """\
+atom_style granular
+atom_modify map array
+boundary f f f
+newton off
+communicate single vel yes
+units si
+region reg block 0 1 0 1 0 1 units box
+create_box 1 reg
+neighbor 0.01 bin
+neigh_modify delay 0
+fix m1 all property/global youngsModulus peratomtype 1e7
+fix m2 all property/global poissonsRatio peratomtype 0.3
+fix m3 all property/global coefficientRestitution peratomtypepair 1 0.5
+fix m4 all property/global coefficientFriction peratomtypepair 1 0.5
+pair_style gran model hertz tangential history
+pair_coeff * *
+timestep 1e-5
+create_atoms 1 single 0.4055 0.5 0.5 units box
+create_atoms 1 single 0.5945 0.5 0.5 units box
+set group all diameter 0.1 density 2500
+group a id 1
+group b id 2
+velocity a set 1 0 0 units box
+velocity b set -1 0 0 units box
+fix integr all nve/sphere
+compute pgl all pair/gran/local id force_normal delta
+dump dc all local 100 contacts.dump c_pgl[1] c_pgl[2] c_pgl[4] c_pgl[5] c_pgl[6] c_pgl[7]
+dump_modify dc format "%.0f %.0f %.17g %.17g %.17g %.17g"
+run 6000
+"""
+
+
+def test_zero_entry_frames_from_a_real_collision(tmp_path: Path) -> None:
+    """Two spheres that approach, touch and fly apart: most frames have no contact."""
+    need_liggghts()
+    (tmp_path / "in.zero").write_text(ZERO_DECK)
+    with (tmp_path / "screen.txt").open("wb") as screen:
+        subprocess.run(
+            ["liggghts", "-in", "in.zero", "-log", "log.zero"],
+            cwd=tmp_path,
+            stdout=screen,
+            stderr=subprocess.STDOUT,
+            check=True,
+            timeout=120,
+        )
+    path = tmp_path / "contacts.dump"
+    expected = plain_frames(path, "NUMBER OF ENTRIES")
+    frames = list(read_dump_local(path))
+    assert [f.timestep for f in frames] == list(range(0, 6001, 100))
+    counts = [len(f.data) for f in frames]
+    assert counts == [len(rows) for _, _, rows in expected]
+    assert 0 in counts and 1 in counts  # both kinds of frame are there
+    empty = frames[counts.index(0)].data
+    assert list(empty.columns) == [
+        "c_pgl[1]",
+        "c_pgl[2]",
+        "c_pgl[4]",
+        "c_pgl[5]",
+        "c_pgl[6]",
+        "c_pgl[7]",
+    ]
+    assert empty.shape == (0, 6) and all(t == np.float64 for t in empty.dtypes)
+    touching = frames[counts.index(1)].data
+    assert touching["c_pgl[7]"].iloc[0] > 0  # an overlap
+
+
+def test_zero_entry_frame_edited_into_a_real_dump(a_run: Path, tmp_path: Path) -> None:
+    lines = (a_run / "contacts.dump").read_text().splitlines(keepends=True)
+    starts = frame_starts(a_run / "contacts.dump")
+    s1, s2 = starts[1], starts[2]
+    edited = [*lines[: s1 + 3], "0\n", *lines[s1 + 4 : s1 + 9], *lines[s2:]]
+    path = tmp_path / "edited.dump"
+    path.write_text("".join(edited))
+    frames = list(read_dump_local(path))
+    assert len(frames) == len(starts)
+    assert len(frames[1].data) == 0 and len(frames[2].data) == int(lines[s2 + 3])
+
+
+# ---------------------------------------------------------------- damage
+
+
+def test_truncated_in_the_middle_of_a_number_drops_the_last_frame(
+    a_run: Path, tmp_path: Path
+) -> None:
+    text = (a_run / "contacts.dump").read_text()
+    n_frames = len(frame_starts(a_run / "contacts.dump"))
+    # cut inside the mantissa of a force in the middle of the last frame
+    last = text.rindex("ITEM: TIMESTEP")
+    middle = text.index("\n", last + (len(text) - last) // 2) + 1
+    cut = text.index(".", middle) + 4
+    path = tmp_path / "cut.dump"
+    path.write_text(text[:cut])
+    with pytest.warns(TruncatedDumpWarning, match=r"cut\.dump:\d+: dropped a truncated last frame"):
+        frames = list(read_dump_local(path))
+    assert len(frames) == n_frames - 1
+    assert issubclass(TruncatedDumpWarning, TruncatedLineWarning)
+
+
+def test_truncated_last_line_without_line_end(a_run: Path, tmp_path: Path) -> None:
+    text = (a_run / "contacts.dump").read_text()
+    path = tmp_path / "cut.dump"
+    path.write_text(text.rstrip("\n")[:-3])  # the very last number cut, no line end
+    with pytest.warns(TruncatedDumpWarning):
+        frames = list(read_dump_local(path))
+    assert len(frames) == len(frame_starts(a_run / "contacts.dump")) - 1
+
+
+def test_complete_file_gives_no_warning(a_run: Path) -> None:
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        assert len(list(read_dump_local(a_run / "contacts.dump"))) > 0
+
+
+def test_corrupt_number_in_the_middle_names_the_line(a_run: Path, tmp_path: Path) -> None:
+    lines = (a_run / "contacts.dump").read_text().splitlines(keepends=True)
+    starts = frame_starts(a_run / "contacts.dump")
+    bad = starts[2] + 9 + 5  # 0-based index of an entry line of frame 2
+    fields = lines[bad].split()
+    fields[3] = "1.2.3"
+    lines[bad] = " ".join(fields) + "\n"
+    path = tmp_path / "bad.dump"
+    path.write_text("".join(lines))
+    frames = read_dump_local(path)
+    assert next(frames).timestep == int(lines[1])  # streaming: frames before the error arrive
+    next(frames)
+    with pytest.raises(ParseError) as info:
+        next(frames)
+    assert info.value.line == bad + 1
+    assert str(info.value).startswith(f"{path}:{bad + 1}: field '1.2.3' is not a number")
+
+
+def test_missing_line_in_the_middle_is_an_error(a_run: Path, tmp_path: Path) -> None:
+    lines = (a_run / "contacts.dump").read_text().splitlines(keepends=True)
+    starts = frame_starts(a_run / "contacts.dump")
+    del lines[starts[1] + 9 + 3]  # frame 1 now has one entry line fewer than its count
+    path = tmp_path / "short.dump"
+    path.write_text("".join(lines))
+    with pytest.raises(ParseError) as info:
+        list(read_dump_local(path))
+    # frame 1's block swallows frame 2's 'ITEM: TIMESTEP' line (now at 0-based starts[2] - 1)
+    assert info.value.line == starts[2]
+    assert "fields" in info.value.problem
+
+
+def test_extra_field_in_the_middle_is_an_error(a_run: Path, tmp_path: Path) -> None:
+    lines = (a_run / "contacts.dump").read_text().splitlines(keepends=True)
+    starts = frame_starts(a_run / "contacts.dump")
+    k = starts[1] + 9
+    lines[k] = lines[k].rstrip("\n") + " 7\n"
+    path = tmp_path / "wide.dump"
+    path.write_text("".join(lines))
+    with pytest.raises(
+        ParseError, match=rf"wide\.dump:{k + 1}: 7 fields, the ENTRIES header has 6"
+    ):
+        list(read_dump_local(path))
+
+
+def test_garbage_between_frames_is_an_error(a_run: Path, tmp_path: Path) -> None:
+    lines = (a_run / "contacts.dump").read_text().splitlines(keepends=True)
+    starts = frame_starts(a_run / "contacts.dump")
+    lines.insert(starts[1], "WARNING: something\n")
+    path = tmp_path / "garbage.dump"
+    path.write_text("".join(lines))
+    with pytest.raises(
+        ParseError, match=rf"garbage\.dump:{starts[1] + 1}: expected 'ITEM: TIMESTEP'"
+    ):
+        list(read_dump_local(path))
+
+
+def test_gz_reads_the_same(a_run: Path, tmp_path: Path) -> None:
+    src = a_run / "contacts.dump"
+    gz = tmp_path / "contacts.dump.gz"
+    with src.open("rb") as fin, gzip.open(gz, "wb") as fout:
+        shutil.copyfileobj(fin, fout)
+    plain = list(read_dump_local(src))
+    packed = list(read_dump_local(gz))
+    assert [f.timestep for f in packed] == [f.timestep for f in plain]
+    for a, b in zip(plain, packed, strict=True):
+        pd.testing.assert_frame_equal(a.data, b.data)
+
+
+def test_corrupt_gz_is_a_parse_error(a_run: Path, tmp_path: Path) -> None:
+    data = bytearray(gzip.compress((a_run / "contacts.dump").read_bytes()))
+    mid = len(data) // 2
+    data[mid : mid + 64] = bytes(64)  # zeroed block inside the deflate stream
+    path = tmp_path / "corrupt.dump.gz"
+    path.write_bytes(bytes(data))
+    # depending on the bytes, zlib fails or decodes garbage: a ParseError either way
+    with pytest.raises(ParseError, match=r"corrupt\.dump\.gz(: corrupt gzip file|:\d+: )"):
+        list(read_dump_local(path))
+
+
+def test_gz_with_a_bad_checksum_is_a_parse_error(a_run: Path, tmp_path: Path) -> None:
+    data = bytearray(gzip.compress((a_run / "contacts.dump").read_bytes()))
+    data[-8] ^= 0xFF  # the CRC32 of the trailer
+    path = tmp_path / "crc.dump.gz"
+    path.write_bytes(bytes(data))
+    with pytest.raises(ParseError, match=r"crc\.dump\.gz: corrupt gzip file after line \d+: CRC"):
+        list(read_dump_local(path))
+
+
+def test_cut_gz_and_not_gz_are_parse_errors(a_run: Path, tmp_path: Path) -> None:
+    data = gzip.compress((a_run / "contacts.dump").read_bytes())
+    cut = tmp_path / "cut.dump.gz"
+    cut.write_bytes(data[: len(data) // 2])
+    with pytest.raises(ParseError, match="corrupt gzip file"):
+        list(read_dump_local(cut))
+    fake = tmp_path / "fake.dump.gz"
+    fake.write_bytes((a_run / "contacts.dump").read_bytes()[:1000])
+    with pytest.raises(ParseError, match="corrupt gzip file"):
+        list(read_dump_local(fake))
+
+
+def test_missing_file_and_wrong_kind(a_run: Path, tmp_path: Path) -> None:
+    with pytest.raises(ParseError, match="file not found"):
+        list(read_dump_local(tmp_path / "nope.dump"))
+    # a per-atom dump read as a dump local names what it expected
+    with pytest.raises(ParseError, match="expected 'ITEM: NUMBER OF ENTRIES'"):
+        list(read_dump_local(a_run / "particles_start.dump"))

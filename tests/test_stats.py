@@ -1,0 +1,358 @@
+"""The statistics stage on a real tiny campaign (h = 1, 2; 3 seeds), checked independently.
+
+The expected values are recomputed here from the files the stage writes (curve.csv ->
+samples.csv -> table3.csv / errors.csv) with plain numpy and pandas, not with the code under
+test; the raw dump is re-read with a plain reader.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import shutil
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+import pytest
+from typer.testing import CliRunner
+
+import cgscale.cli_report  # noqa: F401  (registers `cgscale report`)
+from cgscale.cli import app
+from cgscale.stats import StatsError, build_report
+from cgscale.stats.precision import trend
+from tests.test_parse_dump import plain_frames, tiny_campaign  # noqa: F401  (fixture)
+
+WINDOW = (0.0, 0.005)  # tiny.yaml's analysis.strain_window
+COUNTS = (5, 10, 20)  # tiny.yaml's analysis.sample_counts
+TOL = 1e-9  # strains within this of a window bound count as inside (documented)
+
+
+def copy_campaign(src: Path, dst: Path) -> Path:
+    out = dst / src.name
+    shutil.copytree(src, out)
+    return out
+
+
+@pytest.fixture(scope="module")
+def reported(tiny_campaign: Path, tmp_path_factory: pytest.TempPathFactory) -> Path:  # noqa: F811
+    campaign = copy_campaign(tiny_campaign, tmp_path_factory.mktemp("reported"))
+    build_report(campaign)
+    return campaign
+
+
+def runs_by_id(campaign: Path) -> dict[str, dict]:
+    index = json.loads((campaign / "campaign.json").read_text())
+    return {r["run_id"]: r for r in index["runs"]}
+
+
+def results(campaign: Path, name: str) -> pd.DataFrame:
+    return pd.read_csv(campaign / "results" / name)
+
+
+def own_fit(x: np.ndarray, y: np.ndarray) -> tuple[float, float, float]:
+    """Slope, its standard error and R^2 by numpy's lstsq."""
+    design = np.column_stack([np.ones_like(x), x])
+    coef, _, _, _ = np.linalg.lstsq(design, y, rcond=None)
+    resid = y - design @ coef
+    n = len(x)
+    s2 = resid @ resid / (n - 2)
+    cov = s2 * np.linalg.inv(design.T @ design)
+    r2 = 1 - (resid @ resid) / ((y - y.mean()) @ (y - y.mean()))
+    return float(coef[1]), float(math.sqrt(cov[1, 1])), float(r2)
+
+
+# ---------------------------------------------------------------- curve.csv
+
+
+def test_curve_exact_mean_matches_the_raw_dump(reported: Path) -> None:
+    for run_dir in sorted((reported / "runs").iterdir()):
+        curve = pd.read_csv(run_dir / "curve.csv")
+        dumped = curve[curve["fn_mean_exact"].notna()].set_index("step")
+        frames = plain_frames(run_dir / "contacts.dump", "NUMBER OF ENTRIES")
+        assert len(dumped) == len(frames)
+        t = json.loads((run_dir / "statepoint.json").read_text())["statepoint"]["parameters"][
+            "thickness"
+        ]
+        for step, columns, rows in frames:
+            a = np.array(rows)
+            k = [columns.index(c) for c in ("c_pgl[4]", "c_pgl[5]", "c_pgl[6]")]
+            mean = np.linalg.norm(a[:, k], axis=1).mean()
+            assert dumped.loc[step, "fn_mean_exact"] == pytest.approx(mean, rel=1e-11)
+            assert dumped.loc[step, "fn_2d_exact"] == pytest.approx(mean / t, rel=1e-11)
+            assert dumped.loc[step, "n_contacts_exact"] == len(rows)
+        # the deck's weighted thermo mean is another estimator: close to the exact one at
+        # shared steps (0.1-1.1 % apart in these small runs, either sign), never identical
+        both = curve.dropna(subset=["fn_mean", "fn_mean_exact"])
+        assert len(both) >= 3
+        ratio = both["fn_mean"] / both["fn_mean_exact"]
+        assert ((ratio - 1).abs() < 0.02).all()
+        assert ((ratio - 1).abs() > 1e-6).any()
+        assert curve["strain"].is_monotonic_increasing
+        assert abs(curve["strain"].iloc[0]) < 1e-9  # first dump frame: loading start
+
+
+def test_curve_thermo_rows_are_the_loading_rows_without_boundary(reported: Path) -> None:
+    from cgscale.parse import read_log
+
+    run_dir = sorted((reported / "runs").iterdir())[0]
+    curve = pd.read_csv(run_dir / "curve.csv")
+    log = read_log(run_dir / "log.liggghts")
+    loading = log[(log["phase"] == 3) & ~log["boundary"]]
+    thermo = curve[curve["fn_mean"].notna()]
+    assert thermo["step"].tolist() == loading["Step"].astype(int).tolist()
+    np.testing.assert_allclose(thermo["s_top"], loading["s_top"], rtol=1e-11)
+    np.testing.assert_allclose(thermo["n_contacts"], loading["nc"], rtol=0)
+    # the boundary row (doubled wall forces) is not in the curve's stresses
+    first = log[(log["phase"] == 3) & log["boundary"]]
+    assert len(first) == 1
+    assert int(first["Step"].iloc[0]) not in thermo["step"].tolist()
+
+
+# ---------------------------------------------------------------- samples, table 3, errors
+
+
+def test_samples_recomputed_from_curves(reported: Path) -> None:
+    samples = results(reported, "samples.csv")
+    plans = runs_by_id(reported)
+    assert len(samples) == len(plans) == 6
+    assert samples["run_id"].tolist() == sorted(
+        plans, key=lambda r: (plans[r]["factor"], plans[r]["seed"])
+    )
+    for row in samples.itertuples(index=False):
+        plan = plans[row.run_id]
+        assert (row.h, row.seed, row.rule) == (plan["factor"], plan["seed"], plan["rule"])
+        curve = pd.read_csv(reported / "runs" / row.run_id / "curve.csv")
+        inside = curve["strain"].between(WINDOW[0] - TOL, WINDOW[1] + TOL)
+        pts = curve[inside & curve["fn_mean_exact"].notna()]
+        slope, se, r2 = own_fit(pts["strain"].to_numpy(), pts["fn_mean_exact"].to_numpy())
+        assert row.series == "dump" and row.n_points == len(pts) >= 3
+        assert row.gradient == pytest.approx(slope, rel=1e-8)
+        assert row.gradient_se == pytest.approx(se, rel=1e-6)
+        assert row.r2 == pytest.approx(r2, rel=1e-8)
+        th = curve[inside & curve["fn_mean"].notna()]
+        thermo_slope, _, _ = own_fit(th["strain"].to_numpy(), th["fn_mean"].to_numpy())
+        assert row.gradient_thermo == pytest.approx(thermo_slope, rel=1e-8)
+        done = json.loads((reported / "runs" / row.run_id / "DONE.json").read_text())
+        assert row.wall_s == pytest.approx(done["wall_s"])
+        sp = json.loads((reported / "runs" / row.run_id / "statepoint.json").read_text())
+        assert row.n_particles == sp["n_particles"]
+        assert row.gradient > 0
+
+
+def test_table3_recomputed_from_samples(reported: Path) -> None:
+    samples = results(reported, "samples.csv")
+    table = results(reported, "table3.csv")
+    ref = samples[samples["h"] == 1]["gradient"].mean()
+    assert len(table) == 2
+    for row in table.to_dict("records"):
+        group = samples[samples["h"] == row["h"]].sort_values("seed")
+        assert row["measure"] == "average_contact_force"
+        assert (row["quantity"], row["convention"], row["factor"]) == ("contact_force", "3D", "h^2")
+        assert row["lambda_F"] == row["h"] ** 2
+        assert row["theory"] == pytest.approx(row["h"] ** 2 * ref, rel=1e-10)
+        assert row["n_samples"] == len(group) == 3
+        for n in COUNTS:
+            assert row[f"used_n{n}"] == min(n, len(group))
+            assert row[f"mean_n{n}"] == pytest.approx(group.head(n)["gradient"].mean(), rel=1e-10)
+    md = (reported / "results" / "table3.md").read_text()
+    assert "average_contact_force, contact_force, 3D, h^2" in md
+    assert "(3 of 5)" in md and "(3 of 20)" in md
+
+
+def test_errors_recomputed_from_samples(reported: Path) -> None:
+    samples = results(reported, "samples.csv")
+    errors = results(reported, "errors.csv")
+    ref = samples[samples["h"] == 1]["gradient"].mean()
+    theory = samples["h"] ** 2 * ref
+    per_sample = (theory - samples["gradient"]).abs() / theory
+    np.testing.assert_allclose(samples["rel_error"], per_sample, rtol=1e-9)
+    assert len(errors) == 2 * len(COUNTS)
+    for row in errors.to_dict("records"):
+        first = samples.assign(err=per_sample)[samples["h"] == row["h"]].sort_values("seed")
+        first = first.head(int(row["n"]))
+        assert row["n_used"] == len(first) == 3
+        assert bool(row["reference"]) == (row["h"] == 1)
+        assert row["mean_err"] == pytest.approx(first["err"].mean(), rel=1e-9)
+        assert row["var_err"] == pytest.approx(first["err"].var(ddof=1), rel=1e-8)
+        mean_g = first["gradient"].mean()
+        assert row["err_of_mean"] == pytest.approx(
+            abs(row["theory"] - mean_g) / row["theory"], rel=1e-8, abs=1e-12
+        )
+        assert row["err_of_mean"] <= row["mean_err"] + 1e-12
+        eps = 1e-9 * first["err"].max()  # the CSV's 12 significant digits
+        assert first["err"].min() - eps <= row["ci_lo"] <= row["mean_err"] <= row["ci_hi"]
+        assert row["ci_hi"] <= first["err"].max() + eps
+        # one scale factor beyond h = 1: no trend can be fitted
+        assert math.isnan(row["trend_slope"])
+
+
+def test_trend_matches_numpy_and_a_t_interval() -> None:
+    rng = np.random.default_rng(1)
+    h = np.repeat([2.0, 2.5, 3.0, 3.5, 4.0], 4)
+    err = 0.01 + 0.005 * h + rng.normal(0, 0.002, h.size)
+    fit = trend(h, err)
+    slope, intercept = np.polyfit(h, err, 1)
+    assert fit["slope"] == pytest.approx(slope, rel=1e-10)
+    assert fit["intercept"] == pytest.approx(intercept, rel=1e-10)
+    _, se, r2 = own_fit(h, err)
+    assert fit["slope_se"] == pytest.approx(se, rel=1e-8)
+    assert fit["r2"] == pytest.approx(r2, rel=1e-8)
+    t975_18 = 2.10092204024096  # Student t, 18 dof, 97.5 %
+    assert fit["slope_lo"] == pytest.approx(slope - t975_18 * se, rel=1e-8)
+    assert fit["slope_hi"] == pytest.approx(slope + t975_18 * se, rel=1e-8)
+    assert fit["slope_lo"] < 0.005 < fit["slope_hi"]
+    assert all(math.isnan(v) for v in trend(np.full(4, 2.0), np.arange(4.0)).values())
+
+
+def test_summary_holds_the_same_numbers_and_provenance(reported: Path) -> None:
+    summary = json.loads((reported / "results" / "summary.json").read_text())
+    samples = results(reported, "samples.csv")
+    assert summary["cgscale_version"] == __import__("cgscale").__version__
+    assert summary["runs"]["used"] == sorted(samples["run_id"])
+    assert summary["runs"]["excluded"] == []
+    assert summary["measure"] == {
+        "name": "average_contact_force",
+        "quantity": "contact_force",
+        "convention": "3D",
+        "factor": {"exact": "h^2"},
+    }
+    by_id = {s["run_id"]: s for s in summary["samples"]}
+    for row in samples.itertuples(index=False):
+        assert by_id[row.run_id]["gradient"] == pytest.approx(row.gradient, rel=1e-11)
+    errors = results(reported, "errors.csv")
+    assert [e["mean_err"] for e in summary["errors"]] == pytest.approx(
+        errors["mean_err"].tolist(), rel=1e-11
+    )
+    assert "Eq. 36" in summary["readings"]["eq36"]
+    for name in ("fig4_force_strain.png", "fig5_error_vs_scale.png", "fig6_variance_vs_scale.png"):
+        assert (reported / "results" / name).read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+
+
+# ---------------------------------------------------------------- rebuilds and edge cases
+
+
+def snapshot(campaign: Path) -> dict[str, bytes]:
+    files = sorted((campaign / "results").iterdir()) + sorted(campaign.glob("runs/*/curve.csv"))
+    return {str(p.relative_to(campaign)): p.read_bytes() for p in files}
+
+
+def test_two_reports_are_byte_identical(tiny_campaign: Path, tmp_path: Path) -> None:  # noqa: F811
+    campaign = copy_campaign(tiny_campaign, tmp_path)
+    build_report(campaign)
+    first = snapshot(campaign)
+    shutil.rmtree(campaign / "results")
+    build_report(campaign)
+    second = snapshot(campaign)
+    assert first.keys() == second.keys()
+    assert {k for k in first if first[k] != second[k]} == set()
+    assert any(k.endswith("summary.json") for k in first)
+
+
+def test_missing_h1_gives_no_theory(tiny_campaign: Path, tmp_path: Path) -> None:  # noqa: F811
+    campaign = copy_campaign(tiny_campaign, tmp_path)
+    h1 = [r for r, p in runs_by_id(campaign).items() if p["factor"] == 1.0]
+    for run_id in h1:
+        (campaign / "runs" / run_id / "DONE.json").unlink()
+    summary = build_report(campaign)
+    assert {e.run_id for e in summary.excluded} == set(h1)
+    assert {e.status for e in summary.excluded} == {"pending"}
+    table = results(campaign, "table3.csv")
+    assert table["theory"].isna().all() and len(table) == 2
+    assert table.loc[table["h"] == 1, "n_samples"].item() == 0
+    assert len(results(campaign, "errors.csv")) == 0
+    assert results(campaign, "samples.csv")["rel_error"].isna().all()
+    data = json.loads((campaign / "results" / "summary.json").read_text())
+    assert any("no finished h = 1 run" in note for note in data["notes"])
+    assert data["errors"] == []
+    assert "no h = 1: no theory" in (campaign / "results" / "table3.md").read_text()
+
+
+def test_failed_missing_and_unusable_runs_are_listed_and_excluded(
+    tiny_campaign: Path,  # noqa: F811
+    tmp_path: Path,
+) -> None:
+    campaign = copy_campaign(tiny_campaign, tmp_path)
+    h2 = sorted(r for r, p in runs_by_id(campaign).items() if p["factor"] == 2.0)
+    failed, missing, broken = h2
+    (campaign / "runs" / failed / "DONE.json").unlink()
+    (campaign / "runs" / failed / "FAILED.json").write_text(
+        json.dumps({"status": "failed", "reason": "timeout after 300 s"})
+    )
+    shutil.rmtree(campaign / "runs" / missing)
+    dump = campaign / "runs" / broken / "contacts.dump"
+    lines = dump.read_text().splitlines(keepends=True)
+    lines[12] = "1 2 x 4 5 6\n"
+    dump.write_text("".join(lines))
+    summary = build_report(campaign)
+    status = {e.run_id: (e.status, e.reason) for e in summary.excluded}
+    assert status[failed] == ("failed", "timeout after 300 s")
+    assert status[missing] == ("missing", "no run directory")
+    assert status[broken][0] == "unusable"
+    assert "contacts.dump:13: field 'x' is not a number" in status[broken][1]
+    samples = results(campaign, "samples.csv")
+    assert set(samples["run_id"]).isdisjoint(h2) and len(samples) == 3
+    table = results(campaign, "table3.csv")
+    assert table.loc[table["h"] == 2, "n_samples"].item() == 0
+    data = json.loads((campaign / "results" / "summary.json").read_text())
+    assert sorted(e["run_id"] for e in data["runs"]["excluded"]) == sorted(h2)
+
+
+def test_single_sample_has_empty_variance(tiny_campaign: Path, tmp_path: Path) -> None:  # noqa: F811
+    campaign = copy_campaign(tiny_campaign, tmp_path)
+    h2 = sorted((p["seed"], r) for r, p in runs_by_id(campaign).items() if p["factor"] == 2.0)
+    for _, run_id in h2[1:]:
+        (campaign / "runs" / run_id / "DONE.json").unlink()
+    build_report(campaign)
+    text = (campaign / "results" / "errors.csv").read_text().splitlines()
+    header = text[0].split(",")
+    rows = [dict(zip(header, line.split(","), strict=True)) for line in text[1:]]
+    single = [r for r in rows if r["h"] == "2"]
+    assert len(single) == len(COUNTS)
+    for r in single:
+        assert r["n_used"] == "1" and r["var_err"] == "" and r["ci_lo"] == r["ci_hi"] == ""
+        assert r["mean_err"] == r["err_of_mean"] != ""
+    data = json.loads((campaign / "results" / "summary.json").read_text())
+    for e in data["errors"]:
+        if e["h"] == 2.0:
+            assert e["var_err"] is None and e["ci_lo"] is None
+
+
+def test_missing_campaign_json_is_a_stats_error(tmp_path: Path) -> None:
+    with pytest.raises(StatsError, match=r"no campaign\.json"):
+        build_report(tmp_path)
+
+
+# ---------------------------------------------------------------- the command
+
+
+def test_cli_report_and_2d_measure(tiny_campaign: Path, tmp_path: Path) -> None:  # noqa: F811
+    campaign = copy_campaign(tiny_campaign, tmp_path)
+    runner = CliRunner()
+    result = runner.invoke(app, ["report", str(campaign), "--no-figures"])
+    assert result.exit_code == 0, result.output
+    assert "6 runs used, 0 excluded, measure average_contact_force" in result.output
+    errors_3d = results(campaign, "errors.csv")
+    assert not (campaign / "results" / "fig4_force_strain.png").exists()
+
+    result = runner.invoke(app, ["report", str(campaign), "--measure", "average_contact_force_2d"])
+    assert result.exit_code == 0, result.output
+    table = results(campaign, "table3.csv")
+    samples = results(campaign, "samples.csv")
+    assert set(table["factor"]) == {"h"} and set(table["convention"]) == {"2D"}
+    ref = samples[samples["h"] == 1]["gradient"].mean()
+    np.testing.assert_allclose(table["theory"], table["h"] * ref, rtol=1e-10)
+    # F_2d = F / t with t = 2 r_max ~ h: the relative errors are those of the 3D measure
+    np.testing.assert_allclose(
+        results(campaign, "errors.csv")["mean_err"], errors_3d["mean_err"], rtol=1e-6
+    )
+    assert (campaign / "results" / "fig4_force_strain.png").exists()
+
+
+def test_cli_report_errors_are_one_red_line(tmp_path: Path) -> None:
+    result = CliRunner().invoke(app, ["report", str(tmp_path / "nowhere")])
+    assert result.exit_code == 1
+    assert result.output.strip().startswith("error:")
+    assert "no campaign.json" in result.output and "Traceback" not in result.output
+    result = CliRunner().invoke(app, ["report", str(tmp_path), "--measure", "force"])
+    assert result.exit_code == 1
