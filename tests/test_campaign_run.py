@@ -208,3 +208,13 @@ def test_status_of_a_non_campaign(tmp_path: Path) -> None:
     result = CliRunner().invoke(app, ["status", str(tmp_path)])
     assert result.exit_code == 2
     assert "not a campaign directory" in result.stderr
+
+
+def test_report_of_a_campaign_with_no_finished_run(tmp_path: Path) -> None:
+    assert CliRunner().invoke(app, ["render", str(TINY8), "--out", str(tmp_path)]).exit_code == 0
+    result = CliRunner().invoke(app, ["report", str(tmp_path / "tiny8")])
+    assert result.exit_code == 0, result.output
+    table = (tmp_path / "tiny8" / "results" / "table3.md").read_text()
+    assert "no h = 1: no theory" in table
+    summary = json.loads((tmp_path / "tiny8" / "results" / "summary.json").read_text())
+    assert summary["runs"]["used"] == [] and len(summary["runs"]["excluded"]) == 8

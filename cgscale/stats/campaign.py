@@ -353,7 +353,7 @@ def analyse_runs(
 
 def reference_means(samples: pd.DataFrame) -> dict[str, float]:
     """Mean h = 1 gradient of every rule that has h = 1 samples."""
-    ref = samples[samples["h"].map(is_reference)]
+    ref = samples.loc[samples["h"].map(is_reference).astype(bool)]
     return {str(rule): float(g.mean()) for rule, g in ref.groupby("rule")["gradient"]}
 
 

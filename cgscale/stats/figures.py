@@ -61,7 +61,7 @@ def fig4_force_strain(
         axes = fig.subplots(len(rules), max(1, len(hs)), squeeze=False, sharex=True)
         for i, rule in enumerate(rules):
             of_rule = samples[samples["rule"] == rule]
-            ref = of_rule[of_rule["h"].map(is_reference)]
+            ref = of_rule.loc[of_rule["h"].map(is_reference).astype(bool)]
             grid, ref_mean = _reference_curve(ref, curves, settings)
             for j, h in enumerate(hs):
                 ax = axes[i][j]
