@@ -1,0 +1,182 @@
+"""Names of a run directory's files, what statepoint.json tells the runner, and run records.
+
+``DONE.json``, ``FAILED.json`` and ``INTERRUPTED.json`` are written atomically (a temporary
+file, fsync, rename, fsync of the directory) and read back by :func:`read_record`.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import re
+import tempfile
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any, Literal
+
+from cgscale.dispatch.errors import RecordError, RunDirError
+
+STATEPOINT = "statepoint.json"
+DONE = "DONE.json"
+FAILED = "FAILED.json"
+INTERRUPTED = "INTERRUPTED.json"
+SCREEN = "screen.txt"
+STDERR = "stderr.txt"
+LOG = "log.liggghts"
+LOCK = ".cgscale.lock"
+ATTEMPTS = "attempts"
+SCREEN_TAIL_LINES = 30
+KILL_GRACE_S = 5.0
+#: How often a running LIGGGHTS is checked for a timeout or a cancellation.
+POLL_S = 0.1
+
+Status = Literal["done", "failed", "interrupted"]
+
+_VERSION_RE = re.compile(r"^LIGGGHTS \(Version ([^,)]+)")
+_MPI_SIGNAL_RE = re.compile(r"exited on signal (\d+)")
+
+
+@dataclass(frozen=True)
+class Completion:
+    """When a run counts as complete: its end marker, and the start marker that sets its length."""
+
+    marker: str
+    start_marker: str = "loading_start"
+    length_key: str = "n_load"
+
+
+@dataclass(frozen=True)
+class RunSpec:
+    """What :func:`run_one` needs from ``statepoint.json``."""
+
+    run_dir: Path
+    run_id: str
+    deck: str
+    completion: Completion | None
+    inputs: tuple[str, ...] = ()
+    """Files the render stage wrote; everything else in the directory is an output."""
+    outputs: tuple[str, ...] = ()
+    """Files a finished run must have produced (besides the screen and the log)."""
+
+
+@dataclass(frozen=True)
+class RunOutcome:
+    """The result of :func:`run_one`; ``reused`` is True when an existing DONE.json was returned."""
+
+    status: Status
+    reason: str | None
+    record_path: Path
+    record: dict[str, Any]
+    reused: bool = False
+
+    @property
+    def ok(self) -> bool:
+        return self.status == "done"
+
+
+# ------------------------------------------------------------------ statepoint and records
+
+
+def load_spec(run_dir: Path) -> RunSpec:
+    """Read and check ``statepoint.json``; :class:`RunDirError` names the file and the key."""
+    path = run_dir / STATEPOINT
+    if not run_dir.is_dir():
+        raise RunDirError(run_dir, "run directory does not exist")
+    try:
+        data = json.loads(path.read_text(encoding="utf-8"))
+    except FileNotFoundError:
+        raise RunDirError(path, "missing; the render stage writes it") from None
+    except (OSError, UnicodeDecodeError, json.JSONDecodeError) as exc:
+        raise RunDirError(path, f"not readable JSON: {exc}") from exc
+    if not isinstance(data, dict):
+        raise RunDirError(path, "must be a JSON object")
+    run_id, deck = data.get("run_id"), data.get("deck")
+    if not isinstance(run_id, str | int) or isinstance(run_id, bool) or str(run_id) == "":
+        raise RunDirError(path, "run_id: must be a non-empty string")
+    if not isinstance(deck, str) or not deck or Path(deck).name != deck:
+        raise RunDirError(path, "deck: must be the file name of the deck in the run directory")
+    if not (run_dir / deck).is_file():
+        raise RunDirError(path, f"deck: {deck!r} does not exist in {run_dir}")
+    completion = None
+    raw = data.get("completion")
+    if raw not in (None, {}):  # absent, null or {}: a clean exit is enough
+        if not isinstance(raw, dict) or not isinstance(raw.get("marker"), str) or not raw["marker"]:
+            raise RunDirError(path, 'completion: must be an object like {"marker": "loading_done"}')
+        extra = set(raw) - {"marker", "start_marker", "length_key"}
+        if extra:
+            raise RunDirError(
+                path,
+                f"completion: unknown key(s) {sorted(extra)}; valid: marker, "
+                "start_marker, length_key",
+            )
+        completion = Completion(**{k: str(v) for k, v in raw.items()})
+    names: dict[str, tuple[str, ...]] = {}
+    for key in ("inputs", "outputs"):
+        value = data.get(key, [])
+        if not isinstance(value, list) or not all(
+            isinstance(v, str) and v and Path(v).name == v for v in value
+        ):
+            raise RunDirError(path, f"{key}: must be a list of file names in the run directory")
+        names[key] = tuple(value)
+    return RunSpec(
+        run_dir=run_dir,
+        run_id=str(run_id),
+        deck=deck,
+        completion=completion,
+        inputs=names["inputs"],
+        outputs=names["outputs"],
+    )
+
+
+def _read_json_record(path: Path) -> dict[str, Any] | None:
+    try:
+        data = json.loads(path.read_text(encoding="utf-8"))
+    except FileNotFoundError:
+        return None
+    except (OSError, UnicodeDecodeError, json.JSONDecodeError) as exc:
+        raise RecordError(path, f"unreadable record ({exc}); delete it to run again") from exc
+    if not isinstance(data, dict) or data.get("status") not in ("done", "failed", "interrupted"):
+        raise RecordError(path, "not a cgscale run record; delete it to run again")
+    return data
+
+
+def read_record(run_dir: str | Path) -> dict[str, Any] | None:
+    """The run's DONE.json if it exists, else its FAILED.json, else its INTERRUPTED.json,
+    else ``None``."""
+    run_dir = Path(run_dir)
+    for name in (DONE, FAILED, INTERRUPTED):
+        record = _read_json_record(run_dir / name)
+        if record is not None:
+            return record
+    return None
+
+
+def write_json_atomic(path: Path, record: dict[str, Any]) -> None:
+    """Write JSON to a temporary file beside ``path``, fsync it, ``os.replace`` it into place."""
+    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
+    try:
+        with os.fdopen(fd, "w", encoding="utf-8") as fh:
+            os.fchmod(fh.fileno(), 0o644)
+            json.dump(record, fh, indent=2, allow_nan=False)
+            fh.write("\n")
+            fh.flush()
+            os.fsync(fh.fileno())
+        os.replace(tmp, path)
+    except BaseException:
+        Path(tmp).unlink(missing_ok=True)
+        raise
+    dir_fd = os.open(path.parent, os.O_RDONLY)
+    try:
+        os.fsync(dir_fd)
+    finally:
+        os.close(dir_fd)
+
+
+@dataclass(frozen=True)
+class _Execution:
+    returncode: int
+    timed_out: bool
+    cancelled: bool
+    wall_s: float
+    started: str
+    finished: str
