@@ -1,4 +1,4 @@
-"""Statistics stage: loading curves, gradients, Table 3, errors and Figures 4-6."""
+"""Statistics stage: loading curves, gradients, Table 3, errors, Figures 4-6, rules, cost."""
 
 from cgscale.stats.campaign import (
     ERROR_COLUMNS,
@@ -8,6 +8,8 @@ from cgscale.stats.campaign import (
     RunEntry,
     Settings,
 )
+from cgscale.stats.compare import RULES_COLUMNS
+from cgscale.stats.cost import COST_COLUMNS, cost_exponents, cost_ratio
 from cgscale.stats.curve import (
     CURVE_COLUMNS,
     CURVE_FILE,
@@ -22,9 +24,11 @@ from cgscale.stats.errors import StatsError
 from cgscale.stats.report import ReportSummary, build_report
 
 __all__ = [
+    "COST_COLUMNS",
     "CURVE_COLUMNS",
     "CURVE_FILE",
     "ERROR_COLUMNS",
+    "RULES_COLUMNS",
     "SAMPLE_COLUMNS",
     "TREND_COLUMNS",
     "Gradient",
@@ -35,6 +39,8 @@ __all__ = [
     "StatsError",
     "build_curve",
     "build_report",
+    "cost_exponents",
+    "cost_ratio",
     "fit_gradient",
     "least_squares",
     "read_curve",

@@ -148,6 +148,8 @@ class RunEntry:
     reason: str = ""
     n_particles: int | None = None
     wall_s: float | None = None
+    steps: int | None = None
+    """Steps LIGGGHTS ran (``DONE.json``), for the cost table."""
 
     def to_json(self) -> dict[str, Any]:
         return {
@@ -265,12 +267,14 @@ def discover_runs(campaign_dir: Path, index: dict[str, Any]) -> tuple[list[RunEn
         done = _read_json(run_dir / "DONE.json")
         if done is not None:
             wall = done.get("wall_s")
+            steps = done.get("steps")
             entries.append(
                 RunEntry(
                     **base,
                     status="done",
                     n_particles=int(n_particles) if n_particles is not None else None,
                     wall_s=float(wall) if wall is not None else None,
+                    steps=int(steps) if isinstance(steps, int | float) else None,
                 )
             )
             continue

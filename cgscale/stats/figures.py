@@ -3,12 +3,14 @@
 from __future__ import annotations
 
 import math
+from fractions import Fraction
 from pathlib import Path
 
 import matplotlib
 import matplotlib.style
 import numpy as np
 import pandas as pd
+from matplotlib import ticker
 from matplotlib.axes import Axes
 from matplotlib.figure import Figure
 
@@ -192,4 +194,147 @@ def fig6_variance_vs_scale(errors: pd.DataFrame, settings: Settings, path: Path)
         return _save(fig, path)
 
 
-__all__ = ["fig4_force_strain", "fig5_error_vs_scale", "fig6_variance_vs_scale"]
+def _colour(i: int) -> str:
+    return f"C{i % 10}"
+
+
+def _spans_decades(values: np.ndarray) -> bool:
+    positive = values[np.isfinite(values) & (values > 0)]
+    return positive.size >= 2 and float(positive.max() / positive.min()) >= 10.0
+
+
+def fig_rules_error_vs_scale(rules: pd.DataFrame, settings: Settings, path: Path) -> Path:
+    """Mean relative error vs h, one line per rule, bootstrap CI bars; log y over decades.
+
+    h = 1 is drawn with open markers: there the "error" is the scatter of the reference
+    samples about their own mean, the noise floor the errors at h > 1 are compared with.
+    The rules are dodged sideways by 1 % of the h range so that their bars do not overlap.
+    """
+    n = max(settings.sample_counts)
+    names = sorted(set(rules["rule"]))
+    span = float(rules["h"].max() - rules["h"].min()) if len(rules) else 0.0
+    dodge = 0.01 * (span or 1.0)
+    with matplotlib.style.context("default"), matplotlib.rc_context(STYLE):
+        fig = Figure(figsize=(5.6, 3.8))
+        ax = fig.subplots()
+        rows = rules[rules["mean_err"].notna()]
+        for i, rule in enumerate(names):
+            r = rows[rows["rule"] == rule].sort_values("h")
+            if not len(r):
+                continue
+            x = r["h"].to_numpy(np.float64) + (i - (len(names) - 1) / 2) * dodge
+            y = r["mean_err"].to_numpy(np.float64)
+            lo = np.nan_to_num(y - r["ci_lo"].to_numpy(np.float64))
+            hi = np.nan_to_num(r["ci_hi"].to_numpy(np.float64) - y)
+            ref = r["reference"].astype(bool).to_numpy()
+            used = sorted(set(r["n_used"]))
+            label = f"{rule} ({r['factor'].iloc[0]}; n = {', '.join(map(str, used))})"
+            ax.errorbar(
+                x[~ref],
+                y[~ref],
+                yerr=[lo[~ref], hi[~ref]],
+                fmt="o-",
+                color=_colour(i),
+                capsize=3,
+                label=label,
+            )
+            if ref.any():
+                ax.errorbar(
+                    x[ref],
+                    y[ref],
+                    yerr=[lo[ref], hi[ref]],
+                    fmt="o",
+                    mfc="none",
+                    color=_colour(i),
+                    capsize=3,
+                )
+        if not len(rows):
+            ax.text(
+                0.5,
+                0.5,
+                "no errors (no rule has finished h = 1 runs)",
+                transform=ax.transAxes,
+                ha="center",
+                fontsize=8,
+            )
+        elif _spans_decades(rows["mean_err"].to_numpy(np.float64)):
+            ax.set_yscale("log")
+            ax.yaxis.set_major_formatter(ticker.FormatStrFormatter("%g"))
+        ax.set_title(
+            f"{settings.measure.name}: error vs scale factor per rule "
+            f"(open: h = 1 scatter; n <= {n})",
+            fontsize=8,
+        )
+        ax.set_xlabel("scale factor h")
+        ax.set_ylabel("mean relative error (95 % CI)")
+        if len(rows):
+            ax.legend(fontsize=7)
+        fig.tight_layout()
+        return _save(fig, path)
+
+
+def fig_cost_vs_scale(cost: pd.DataFrame, path: Path) -> Path:
+    """Wall time per run vs h (log-log): measured means (+- 1 sd) and the engine's cost law
+    anchored at the rule's measured h = 1 wall time."""
+    with matplotlib.style.context("default"), matplotlib.rc_context(STYLE):
+        fig = Figure(figsize=(5.6, 3.8))
+        ax = fig.subplots()
+        drawn = False
+        for i, rule in enumerate(sorted(set(cost["rule"]))):
+            r = cost[cost["rule"] == rule].sort_values("h")
+            m = r[r["mean_wall_s"].notna()]
+            if len(m):
+                sd = np.nan_to_num(m["sd_wall_s"].to_numpy(np.float64))
+                ax.errorbar(
+                    m["h"],
+                    m["mean_wall_s"],
+                    yerr=sd,
+                    fmt="o",
+                    color=_colour(i),
+                    capsize=3,
+                    label=f"{rule} measured",
+                )
+                drawn = True
+            ref = r[r["h"].map(is_reference).astype(bool) & r["mean_wall_s"].notna()]
+            if len(ref) and len(r) > 1:
+                wall1 = float(ref["mean_wall_s"].iloc[0])
+                hh = np.geomspace(float(r["h"].min()), float(r["h"].max()), 50)
+                first = r.iloc[0]
+                exponent = float(
+                    Fraction(first["particles_exponent"]) + Fraction(first["steps_exponent"])
+                )
+                ax.plot(
+                    hh,
+                    wall1 * hh**exponent,
+                    "--",
+                    color=_colour(i),
+                    lw=0.9,
+                    label=f"{rule} theory {r['cost_law'].iloc[0]}",
+                )
+        if drawn:
+            ax.set_xscale("log")
+            ax.set_yscale("log")
+            hs = sorted(set(cost["h"]))
+            ax.set_xticks(hs, [f"{h:g}" for h in hs])
+            ax.xaxis.set_minor_locator(ticker.NullLocator())
+            ax.yaxis.set_major_locator(ticker.LogLocator(subs=(1.0, 2.0, 5.0)))
+            ax.yaxis.set_major_formatter(ticker.FormatStrFormatter("%g"))
+            ax.yaxis.set_minor_formatter(ticker.NullFormatter())
+            ax.legend(fontsize=7)
+        else:
+            ax.text(0.5, 0.5, "no finished runs", transform=ax.transAxes, ha="center")
+        mode = str(cost["mode"].iloc[0]) if len(cost) else ""
+        ax.set_title(f"cost per run vs scale factor ({mode})", fontsize=8)
+        ax.set_xlabel("scale factor h")
+        ax.set_ylabel("wall time per run [s]")
+        fig.tight_layout()
+        return _save(fig, path)
+
+
+__all__ = [
+    "fig4_force_strain",
+    "fig5_error_vs_scale",
+    "fig6_variance_vs_scale",
+    "fig_cost_vs_scale",
+    "fig_rules_error_vs_scale",
+]

@@ -8,8 +8,13 @@ bytes):
 - ``table3.csv`` / ``table3.md``: theory value and mean gradients per rule and h;
 - ``errors.csv``: relative errors per rule, h and n (:data:`~cgscale.stats.campaign.ERROR_COLUMNS`);
 - ``trend.csv``: error-vs-h trend per rule and n;
+- ``rules.csv`` / ``rules.md``: error vs h of every rule in one table
+  (:mod:`cgscale.stats.compare`);
+- ``cost.csv`` / ``cost.md``: wall time, particles and steps per rule and h, measured and
+  from the scaling engine (:mod:`cgscale.stats.cost`);
 - ``summary.json``: all of the above plus provenance;
-- ``fig4_force_strain.png``, ``fig5_error_vs_scale.png``, ``fig6_variance_vs_scale.png``.
+- ``fig4_force_strain.png``, ``fig5_error_vs_scale.png``, ``fig6_variance_vs_scale.png``,
+  ``fig_rules_error_vs_scale.png``, ``fig_cost_vs_scale.png``.
 
 Each run's ``curve.csv`` is (re)written into its run directory.
 """
@@ -26,6 +31,8 @@ import pandas as pd
 
 from cgscale import __version__
 from cgscale.stats import campaign as cs
+from cgscale.stats.compare import rules_markdown, rules_table
+from cgscale.stats.cost import COST_READING, cost_markdown, cost_table
 from cgscale.stats.curve import FLOAT_FORMAT, STATEPOINT_FILE, write_csv, write_text
 from cgscale.stats.errors import StatsError
 from cgscale.stats.precision import error_tables
@@ -201,10 +208,15 @@ def build_report(
         series=series,
         measures=_measure_catalogue(campaign_dir, entries),
     )
+    mode = str(index["spec"].get("mode") or "coarse_grain")
+    cost = cost_table(
+        entries, mode=mode, rules=settings.rules, scale_factors=settings.scale_factors
+    )
     samples, curves, entries = cs.analyse_runs(campaign_dir, entries, settings)
     samples = cs.with_errors(samples, settings)
     table = cs.table3(samples, settings)
     errors, trends = error_tables(samples, settings)
+    rules = rules_table(table, errors, entries, settings)
     notes = _notes(settings, samples, table, entries)
 
     results = campaign_dir / RESULTS_DIR
@@ -215,11 +227,21 @@ def build_report(
         ("table3.csv", table),
         ("errors.csv", errors),
         ("trend.csv", trends),
+        ("rules.csv", rules),
+        ("cost.csv", cost),
     ):
         write_csv(frame, results / name)
         files.append(results / name)
-    write_text(results / "table3.md", table3_markdown(table, settings, notes))
-    files.append(results / "table3.md")
+    planned: dict[tuple[str, float], int] = {}
+    for entry in entries:
+        planned[(entry.rule, entry.h)] = planned.get((entry.rule, entry.h), 0) + 1
+    for name, text in (
+        ("table3.md", table3_markdown(table, settings, notes)),
+        ("rules.md", rules_markdown(rules, entries, settings)),
+        ("cost.md", cost_markdown(cost, planned)),
+    ):
+        write_text(results / name, text)
+        files.append(results / name)
 
     used = tuple(samples["run_id"])
     excluded = tuple(e for e in entries if e.status != "done")
@@ -238,7 +260,12 @@ def build_report(
         "strain_window": list(settings.window),
         "sample_counts": list(settings.sample_counts),
         "force_series": settings.series,
-        "readings": {"eq36": EQ36_READING, "theory": THEORY_READING, "series": SERIES_READING},
+        "readings": {
+            "eq36": EQ36_READING,
+            "theory": THEORY_READING,
+            "series": SERIES_READING,
+            "cost": COST_READING,
+        },
         "bootstrap": {
             "resamples": cs.BOOTSTRAP_RESAMPLES,
             "seed": cs.BOOTSTRAP_SEED,
@@ -255,6 +282,8 @@ def build_report(
         "table3": _records(table),
         "errors": _records(errors),
         "trend": _records(trends),
+        "rules": _records(rules),
+        "cost": _records(cost),
         "notes": notes,
     }
     write_text(
@@ -274,6 +303,10 @@ def build_report(
         files.append(
             fg.fig6_variance_vs_scale(errors, settings, results / "fig6_variance_vs_scale.png")
         )
+        files.append(
+            fg.fig_rules_error_vs_scale(rules, settings, results / "fig_rules_error_vs_scale.png")
+        )
+        files.append(fg.fig_cost_vs_scale(cost, results / "fig_cost_vs_scale.png"))
     return ReportSummary(
         campaign=summary["campaign"],
         results_dir=results,
