@@ -218,3 +218,12 @@ def test_report_of_a_campaign_with_no_finished_run(tmp_path: Path) -> None:
     assert "no h = 1: no theory" in table
     summary = json.loads((tmp_path / "tiny8" / "results" / "summary.json").read_text())
     assert summary["runs"]["used"] == [] and len(summary["runs"]["excluded"]) == 8
+
+
+def test_eta_extrapolates_time_per_particle_step() -> None:
+    from cgscale.dispatch.local import Progress
+
+    p = Progress(total=3, workers=2)
+    assert p.eta_s() is None
+    p.done, p.wall_times, p.finished_cost, p.remaining_cost = 1, [10.0], 100.0, 50.0
+    assert p.eta_s() == pytest.approx(2.5)  # 50 units x 0.1 s per unit / 2 workers

@@ -48,17 +48,36 @@ class Progress:
     wall_times: list[float] = field(default_factory=list)
     started_at: float = field(default_factory=time.monotonic)
     workers: int = 1
+    remaining_cost: float = 0.0
+    """Expected cost (particles x planned steps) of the runs not finished yet."""
+    finished_cost: float = 0.0
+    """Expected cost of the runs measured so far (their wall times are in ``wall_times``)."""
 
     @property
     def finished(self) -> int:
         return self.already_done + self.done + self.failed
 
     def eta_s(self) -> float | None:
-        """Remaining runs x the mean measured run time / workers; None before a run ends."""
+        """Remaining expected cost x measured seconds per unit cost / workers.
+
+        Runs differ in cost by orders of magnitude across h (particles ~ h^-2, steps ~ h^-1
+        in coarse graining), so the measured time per particle-step, not per run, is
+        extrapolated. None before a run has finished.
+        """
         if not self.wall_times:
             return None
+        if self.finished_cost > 0:
+            rate = sum(self.wall_times) / self.finished_cost
+            return self.remaining_cost * rate / max(1, self.workers)
         remaining = self.total - self.finished
         return remaining * statistics.fmean(self.wall_times) / max(1, self.workers)
+
+
+def expected_cost(run: Rendered) -> float:
+    """Particles x planned steps (growth, the longest consolidation, loading) of a run."""
+    steps = run.plan.steps
+    planned = sum(steps.get(k, 0) for k in ("growth", "consolidation_max", "loading"))
+    return float(run.plan.n_particles) * max(1, planned)
 
 
 @dataclass(frozen=True)
@@ -174,6 +193,7 @@ class LocalCampaign:
                         continue
                     results[r.plan.run_id] = RunResult(r, outcome, 0)
                     progress.already_done += 1
+            progress.remaining_cost = sum(expected_cost(r) for r in todo)
             if rendered:
                 self._emit("resumed", rendered[0], None, progress)
             self._execute(todo, progress, results)
@@ -212,9 +232,12 @@ class LocalCampaign:
                         progress.failed += 1
                         self._emit("failed", run, None, progress)
                         continue
+                    cost = expected_cost(run)
                     if outcome.status == "done":
                         progress.done += 1
                         progress.wall_times.append(float(outcome.record.get("wall_s") or 0.0))
+                        progress.finished_cost += cost
+                        progress.remaining_cost -= cost
                         results[rid] = RunResult(run, outcome, attempts[rid])
                         self._emit("done", run, outcome, progress)
                     elif outcome.status == "interrupted":
@@ -226,5 +249,6 @@ class LocalCampaign:
                         self._emit("retry", run, outcome, progress)
                     else:
                         progress.failed += 1
+                        progress.remaining_cost -= cost
                         results[rid] = RunResult(run, outcome, attempts[rid])
                         self._emit("failed", run, outcome, progress)
