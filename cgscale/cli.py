@@ -522,7 +522,7 @@ def _number_or_text(text: str) -> float | str:
         return text
 
 
-from cgscale import cli_batch, cli_report  # noqa: E402, F401  (register their commands)
+from cgscale import cli_batch, cli_report, cli_verify  # noqa: E402, F401  (register their commands)
 
 
 def main() -> None:
