@@ -18,6 +18,26 @@ class CgscaleError(Exception):
     exit_code: int = 1
 
 
+class PathProblem(CgscaleError):
+    """An error about one file or directory, shown as ``path: problem``.
+
+    Parameters
+    ----------
+    path:
+        The file or directory at fault.
+    problem:
+        What is wrong and, where it helps, what to do next, in one sentence.
+    """
+
+    def __init__(self, path: str | Path, problem: str) -> None:
+        super().__init__(path, problem)
+        self.path = str(path)
+        self.problem = problem
+
+    def __str__(self) -> str:
+        return f"{self.path}: {self.problem}"
+
+
 class SpecError(CgscaleError, ValueError):
     """A campaign file is missing, unreadable or invalid.
 
@@ -77,16 +97,8 @@ class UnknownNameError(CgscaleError, KeyError):
         return f"unknown {self.kind} {self.name!r}{hint}; valid: {', '.join(self.valid)}"
 
 
-class RuleError(CgscaleError, ValueError):
+class RuleError(PathProblem, ValueError):
     """A rule file in the package is malformed (a defect of the package or a plug-in)."""
-
-    def __init__(self, path: str | Path, problem: str) -> None:
-        super().__init__(path, problem)
-        self.path = str(path)
-        self.problem = problem
-
-    def __str__(self) -> str:
-        return f"{self.path}: {self.problem}"
 
 
 class TemplateError(CgscaleError, ValueError):

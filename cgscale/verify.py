@@ -56,7 +56,7 @@ import pandas as pd
 from cgscale.deck.render import _check_numerics, campaign_dir, write_atomic
 from cgscale.deck.templates import load_template
 from cgscale.dispatch.local import CampaignResult, Event, LocalCampaign
-from cgscale.errors import CgscaleError, SpecError
+from cgscale.errors import CgscaleError, PathProblem, SpecError
 from cgscale.expand import expand
 from cgscale.parse import BOUNDARY_COLUMN, RUN_COLUMN, read_log
 from cgscale.scaling.engine import Mode
@@ -117,18 +117,10 @@ THERMO_QUANTITIES: dict[str, dict[str, Column]] = {
 }
 
 
-class VerifyError(CgscaleError, ValueError):
+class VerifyError(PathProblem, ValueError):
     """This campaign cannot be verified (not a failed verification: that is a result)."""
 
     exit_code = 2
-
-    def __init__(self, where: str | Path, problem: str) -> None:
-        super().__init__(where, problem)
-        self.where = str(where)
-        self.problem = problem
-
-    def __str__(self) -> str:
-        return f"{self.where}: {self.problem}"
 
 
 # ---------------------------------------------------------------- input

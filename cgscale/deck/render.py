@@ -17,8 +17,6 @@ from __future__ import annotations
 
 import json
 import math
-import os
-import tempfile
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -30,6 +28,7 @@ from cgscale.deck.parameters import base_values, radius_distribution
 from cgscale.deck.templates import Template, load_template
 from cgscale.errors import TemplateError
 from cgscale.expand import RunPlan, expand
+from cgscale.fileio import write_text_atomic
 from cgscale.packing import Packing, generate_packing, packing_summary
 from cgscale.scaling.engine import Mode
 from cgscale.scaling.rules import get_rule
@@ -151,17 +150,7 @@ def render_files(template: Template, context: dict[str, Any]) -> dict[str, str]:
 
 def write_atomic(path: Path, text: str) -> None:
     """Write through a temporary file in the same directory, then rename."""
-    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
-    try:
-        with os.fdopen(fd, "w", encoding="utf-8") as handle:
-            handle.write(text)
-            handle.flush()
-            os.fsync(handle.fileno())
-        os.chmod(tmp, 0o644)
-        os.replace(tmp, path)
-    except BaseException:
-        Path(tmp).unlink(missing_ok=True)
-        raise
+    write_text_atomic(path, text)
 
 
 def statepoint_record(

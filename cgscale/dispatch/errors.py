@@ -9,34 +9,18 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from cgscale.errors import CgscaleError
+from cgscale.errors import CgscaleError, PathProblem
 
 
-class RunDirError(CgscaleError, ValueError):
+class RunDirError(PathProblem, ValueError):
     """A run directory breaks its contract (missing or invalid ``statepoint.json``, no deck)."""
 
     exit_code = 2
 
-    def __init__(self, path: str | Path, problem: str) -> None:
-        super().__init__(path, problem)
-        self.path = str(path)
-        self.problem = problem
 
-    def __str__(self) -> str:
-        return f"{self.path}: {self.problem}"
-
-
-class RecordError(CgscaleError, ValueError):
+class RecordError(PathProblem, ValueError):
     """A ``DONE.json``/``FAILED.json`` is unreadable, or a ``DONE.json`` no longer matches
     its run directory. cgscale never overwrites a ``DONE.json``; the message says what to do."""
-
-    def __init__(self, path: str | Path, problem: str) -> None:
-        super().__init__(path, problem)
-        self.path = str(path)
-        self.problem = problem
-
-    def __str__(self) -> str:
-        return f"{self.path}: {self.problem}"
 
 
 class ExecutableError(CgscaleError, FileNotFoundError):
@@ -92,15 +76,7 @@ class SlurmError(CgscaleError, RuntimeError):
         return f"{self.command} failed{said}; {self.hint}"
 
 
-class TaskError(CgscaleError, ValueError):
+class TaskError(PathProblem, ValueError):
     """An array task cannot find its run: the list file is missing or the index is out of range."""
 
     exit_code = 2
-
-    def __init__(self, path: str | Path, problem: str) -> None:
-        super().__init__(path, problem)
-        self.path = str(path)
-        self.problem = problem
-
-    def __str__(self) -> str:
-        return f"{self.path}: {self.problem}"

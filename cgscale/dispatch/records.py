@@ -7,13 +7,12 @@ file, fsync, rename, fsync of the directory) and read back by :func:`read_record
 from __future__ import annotations
 
 import json
-import os
 import re
-import tempfile
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, Literal
 
+from cgscale import fileio
 from cgscale.dispatch.errors import RecordError, RunDirError
 
 STATEPOINT = "statepoint.json"
@@ -152,24 +151,9 @@ def read_record(run_dir: str | Path) -> dict[str, Any] | None:
 
 
 def write_json_atomic(path: Path, record: dict[str, Any]) -> None:
-    """Write JSON to a temporary file beside ``path``, fsync it, ``os.replace`` it into place."""
-    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
-    try:
-        with os.fdopen(fd, "w", encoding="utf-8") as fh:
-            os.fchmod(fh.fileno(), 0o644)
-            json.dump(record, fh, indent=2, allow_nan=False)
-            fh.write("\n")
-            fh.flush()
-            os.fsync(fh.fileno())
-        os.replace(tmp, path)
-    except BaseException:
-        Path(tmp).unlink(missing_ok=True)
-        raise
-    dir_fd = os.open(path.parent, os.O_RDONLY)
-    try:
-        os.fsync(dir_fd)
-    finally:
-        os.close(dir_fd)
+    """Write JSON to a temporary file beside ``path``, fsync it, ``os.replace`` it into place,
+    fsync the directory."""
+    fileio.write_json_atomic(path, record, sync_dir=True)
 
 
 @dataclass(frozen=True)

@@ -23,7 +23,6 @@ import re
 import shlex
 import subprocess
 import sys
-import tempfile
 from collections.abc import Iterable, Iterator, Sequence
 from dataclasses import dataclass, field
 from datetime import UTC, datetime
@@ -33,6 +32,7 @@ from typing import Any
 
 from cgscale.dispatch.errors import DispatchError, ExecutableError, SlurmError, TaskError
 from cgscale.dispatch.run_one import DONE, STATEPOINT, write_json_atomic
+from cgscale.fileio import write_text_atomic
 
 SLURM_DIR = "slurm"
 LOGS_DIR = "logs"
@@ -455,17 +455,7 @@ def _append_job(campaign_dir: Path, campaign: str, entry: dict[str, Any]) -> Non
 
 
 def _write_text_atomic(path: Path, text: str, mode: int) -> None:
-    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
-    try:
-        with os.fdopen(fd, "w", encoding="utf-8") as fh:
-            fh.write(text)
-            fh.flush()
-            os.fsync(fh.fileno())
-        os.chmod(tmp, mode)
-        os.replace(tmp, path)
-    except BaseException:
-        Path(tmp).unlink(missing_ok=True)
-        raise
+    write_text_atomic(path, text, mode=mode)
 
 
 @contextlib.contextmanager

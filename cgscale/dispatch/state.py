@@ -11,7 +11,7 @@ from typing import Any
 from cgscale.dispatch.errors import RecordError
 from cgscale.dispatch.lock import is_locked
 from cgscale.dispatch.run_one import DONE, FAILED, INTERRUPTED, LOCK, STATEPOINT
-from cgscale.errors import CgscaleError
+from cgscale.errors import PathProblem
 
 CAMPAIGN_INDEX = "campaign.json"
 
@@ -33,16 +33,10 @@ class RunState(StrEnum):
     """A run directory the current campaign no longer has (the spec or template changed)."""
 
 
-class CampaignDirError(CgscaleError, ValueError):
+class CampaignDirError(PathProblem, ValueError):
+    """Not a campaign directory, or one holding several campaigns."""
+
     exit_code = 2
-
-    def __init__(self, path: Path, problem: str) -> None:
-        super().__init__(path, problem)
-        self.path = path
-        self.problem = problem
-
-    def __str__(self) -> str:
-        return f"{self.path}: {self.problem}"
 
 
 @dataclass(frozen=True)

@@ -30,8 +30,6 @@ column says which one was used.
 from __future__ import annotations
 
 import math
-import os
-import tempfile
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -39,6 +37,7 @@ from typing import Any
 import numpy as np
 import pandas as pd
 
+from cgscale.fileio import write_text_atomic
 from cgscale.parse import read_log
 from cgscale.parse.dump import read_dump_local
 from cgscale.parse.log import BOUNDARY_COLUMN, iter_markers
@@ -266,16 +265,7 @@ def write_csv(frame: pd.DataFrame, path: Path) -> None:
 
 def write_text(path: Path, text: str) -> None:
     """Write a text file through a temporary file in the same directory, then rename."""
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
-    try:
-        with os.fdopen(fd, "w", encoding="utf-8", newline="") as handle:
-            handle.write(text)
-        os.chmod(tmp, 0o644)
-        os.replace(tmp, path)
-    except BaseException:
-        Path(tmp).unlink(missing_ok=True)
-        raise
+    write_text_atomic(path, text)
 
 
 def write_curve(run_dir: str | Path, curve: pd.DataFrame | None = None) -> Path:

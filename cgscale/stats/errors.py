@@ -2,12 +2,10 @@
 
 from __future__ import annotations
 
-from pathlib import Path
-
-from cgscale.errors import CgscaleError
+from cgscale.errors import PathProblem
 
 
-class StatsError(CgscaleError, ValueError):
+class StatsError(PathProblem, ValueError):
     """A run or campaign directory cannot be analysed.
 
     Parameters
@@ -17,11 +15,3 @@ class StatsError(CgscaleError, ValueError):
     problem:
         What is wrong and, where it helps, what to do, in one sentence.
     """
-
-    def __init__(self, path: str | Path, problem: str) -> None:
-        super().__init__(path, problem)
-        self.path = str(path)
-        self.problem = problem
-
-    def __str__(self) -> str:
-        return f"{self.path}: {self.problem}"
