@@ -15,6 +15,7 @@ import pytest
 
 from cgscale.errors import CgscaleError
 from cgscale.parse import ParseError, TruncatedLineWarning, iter_markers, read_log
+from cgscale.parse import log as log_module
 
 from .conftest import need_liggghts
 
@@ -302,3 +303,79 @@ def test_text_that_only_looks_like_a_header_is_skipped(tmp_path: Path) -> None:
     assert marker.event == "WARNING"
     assert marker.fields == {}
     assert marker.line == 7
+
+
+def _synthetic_log(n_runs: int = 12, n_rows: int = 40) -> str:
+    """A LIGGGHTS-like log: echoed commands, runs with two thermo styles, warnings and blank
+    lines inside runs, nan and inf values."""
+    out = ["LIGGGHTS (Version LIGGGHTS-PUBLIC 3.8.0)\n", "Setting atom values ...\n"]
+    out.append("  204 settings made for density\n")
+    step = 0
+    for run in range(n_runs):
+        wide = run % 3 == 0
+        out.append(f"run {n_rows}\nMemory usage per processor = 17.6 Mbytes\n")
+        out.append("    Step Atoms ke zmax \n" if wide else "Step Atoms ke\n")
+        for i in range(n_rows):
+            values = [f"{step:8d}", "204", f"{0.5 * i + run:.10g}"]
+            if wide:
+                values.append("-nan" if i == 3 else "inf" if i == 4 else f"{1e-3 * i:.6g}")
+            out.append(" ".join(values) + " \n")
+            if i == 7:
+                out.append("WARNING: Lost atoms: original 204 current 204 (../thermo.cpp:441)\n")
+            if i == 9:
+                out.append("\n")
+            step += 10
+        step -= 10
+        out.append(f"Loop time of 0.1 on 1 procs for {n_rows} steps with 204 atoms\n\n")
+    return "".join(out)
+
+
+def _line_by_line(path: Path) -> pd.DataFrame:
+    """read_log's table from the one-line-at-a-time rules alone (no chunked fast path)."""
+    return log_module._frame(log_module._scan_lines(path).blocks)
+
+
+@pytest.mark.parametrize("chunk", [1, 7, 100, 4096, 1 << 20])
+def test_chunked_reading_matches_line_by_line(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch, chunk: int
+) -> None:
+    path = tmp_path / "log.liggghts"
+    path.write_text(_synthetic_log(), encoding="utf-8")
+    monkeypatch.setattr(log_module, "_CHUNK_CHARS", chunk)
+    df = _strict_read(path)
+    pd.testing.assert_frame_equal(df, _line_by_line(path), check_exact=True)
+    assert list(df.columns) == ["Step", "Atoms", "ke", "zmax", "run", "boundary"]
+    assert len(df) == 12 * 40
+    assert df["run"].tolist() == [k for k in range(12) for _ in range(40)]
+    assert df["boundary"].sum() == 11
+    wide = df["run"] % 3 == 0
+    assert df.loc[~wide, "zmax"].isna().all()
+    assert np.signbit(df.loc[3, "zmax"]) and np.isnan(df.loc[3, "zmax"])
+    assert df.loc[4, "zmax"] == np.inf
+
+
+@pytest.mark.parametrize("suffix", ["", ".gz"])
+def test_damage_far_into_the_file(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch, suffix: str
+) -> None:
+    # the fast path reads many chunks before the damage: the error still names the line
+    monkeypatch.setattr(log_module, "_CHUNK_CHARS", 1000)
+    lines = _synthetic_log().splitlines(keepends=True)
+    i = next(k for k, line in enumerate(lines) if line.startswith("    3000 "))
+    corrupt = [*lines[:i], lines[i].replace(" 204 ", " 2.0.4 "), *lines[i + 1 :]]
+    stopped = [*lines[:i], "ERROR: Lost atoms: original 204 current 200\n", *lines[i:]]
+    cut = [*lines[: i + 1], lines[i + 1][:12]]
+
+    def write(name: str, chunks: list[str]) -> Path:
+        path = tmp_path / (name + suffix)
+        data = "".join(chunks).encode("utf-8")
+        path.write_bytes(gzip.compress(data) if suffix else data)
+        return path
+
+    with pytest.raises(ParseError, match=rf":{i + 1}: thermo row field '2\.0\.4' is not"):
+        read_log(write("corrupt", corrupt))
+    df = _strict_read(write("stopped", stopped))
+    assert df["Step"].iloc[-1] == 2990
+    with pytest.warns(TruncatedLineWarning, match=rf":{i + 2}: dropped a cut-off last line"):
+        df = read_log(write("cut", cut))
+    assert df["Step"].iloc[-1] == 3000
