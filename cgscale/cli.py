@@ -282,6 +282,7 @@ def run_command(
     from cgscale.cli_progress import CampaignDisplay
     from cgscale.dispatch.local import LocalCampaign
     from cgscale.spec.load import load_campaign
+    from cgscale.stats import build_report  # now: a long run must not end on newer code
 
     received: list[int] = []
     with reporting():
@@ -304,8 +305,6 @@ def run_command(
     if received:
         raise typer.Exit(128 + received[0])
     if any(r.status == "done" for r in result.results):
-        from cgscale.stats import build_report
-
         with reporting():
             report = build_report(result.campaign_dir)
         typer.echo(f"report: {report.results_dir} ({len(report.files)} files)")

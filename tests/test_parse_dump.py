@@ -10,14 +10,17 @@ import gzip
 import shutil
 import subprocess
 import warnings
+from collections.abc import Iterator
 from pathlib import Path
+from typing import BinaryIO
 
 import numpy as np
 import pandas as pd
 import pytest
 
 from cgscale.parse import ParseError, TruncatedLineWarning
-from cgscale.parse.dump import TruncatedDumpWarning, read_dump, read_dump_local
+from cgscale.parse import dump as dump_module
+from cgscale.parse.dump import DumpFrame, TruncatedDumpWarning, read_dump, read_dump_local
 from tests.conftest import ROOT, need_liggghts
 
 TINY = ROOT / "tests" / "campaigns" / "tiny.yaml"
@@ -364,3 +367,267 @@ def test_missing_file_and_wrong_kind(a_run: Path, tmp_path: Path) -> None:
     # a per-atom dump read as a dump local names what it expected
     with pytest.raises(ParseError, match="expected 'ITEM: NUMBER OF ENTRIES'"):
         list(read_dump_local(a_run / "particles_start.dump"))
+
+
+# ---------------------------------------------------------------- chunked reading
+
+
+def _by_line(path: Path, per_atom: bool = False) -> Iterator[DumpFrame]:
+    """The frames read a line and a frame at a time (each frame's table parsed on its own):
+    the reference the chunked reader must agree with."""
+    if per_atom:
+        return dump_module._frames(path, "NUMBER OF ATOMS", "ATOMS", by_line=True)
+    return dump_module._frames(path, "NUMBER OF ENTRIES", "ENTRIES", by_line=True)
+
+
+def _outcome(frames: Iterator[DumpFrame]) -> tuple[list[DumpFrame], str | None, list[str]]:
+    """The frames yielded, the error that stopped them (type and text) and the warnings."""
+    got: list[DumpFrame] = []
+    error = None
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        try:
+            for frame in frames:
+                got.append(frame)
+        except ParseError as exc:
+            error = f"ParseError: {exc}"
+    return got, error, [f"{w.category.__name__}: {w.message}" for w in caught]
+
+
+def _assert_same(a: list[DumpFrame], b: list[DumpFrame]) -> None:
+    assert [f.timestep for f in a] == [f.timestep for f in b]
+    for x, y in zip(a, b, strict=True):
+        pd.testing.assert_frame_equal(x.data, y.data, check_exact=True)
+        assert x.data.attrs == y.data.attrs
+        np.testing.assert_array_equal(np.signbit(x.data.to_numpy()), np.signbit(y.data.to_numpy()))
+
+
+def _assert_same_outcome(path: Path, per_atom: bool = False) -> tuple[list[DumpFrame], str | None]:
+    reader = read_dump if per_atom else read_dump_local
+    frames, error, caught = _outcome(reader(path))
+    ref_frames, ref_error, ref_caught = _outcome(_by_line(path, per_atom))
+    assert (error, caught) == (ref_error, ref_caught)
+    _assert_same(frames, ref_frames)
+    return frames, error
+
+
+def _write(path: Path, text: str | bytes) -> Path:
+    data = text.encode() if isinstance(text, str) else text
+    path.write_bytes(gzip.compress(data) if path.suffix == ".gz" else data)
+    return path
+
+
+def _frame_texts(path: Path) -> list[str]:
+    text = path.read_text()
+    return ["ITEM: TIMESTEP\n" + part for part in text.split("ITEM: TIMESTEP\n")[1:]]
+
+
+def _unusual_dump(a_run: Path) -> str:
+    """Real frames, and frames that take the per-frame path: a blank line before a frame,
+    ITEM: UNITS and TIME, no entries, a NaN, other and repeated columns, spaces around the
+    ITEM lines, CRLF line ends, inf and -0."""
+    frames = _frame_texts(a_run / "contacts.dump")
+    assert len(frames) >= 10
+    out = [frames[0], "\n", frames[1]]
+    lines = frames[2].splitlines(keepends=True)
+    out.append("".join([*lines[:2], "ITEM: UNITS\nsi\nITEM: TIME\n0.5\n", *lines[2:]]))
+    lines = frames[3].splitlines(keepends=True)
+    out.append("".join([*lines[:3], "0\n", *lines[4:9]]))  # no entries
+    lines = frames[4].splitlines(keepends=True)
+    fields = lines[12].split()
+    fields[3] = "nan"
+    lines[12] = " ".join(fields) + "\n"
+    out.append("".join(lines))
+    lines = frames[5].splitlines(keepends=True)
+    lines[8] = "ITEM: ENTRIES i j fx fx fz delta\n"  # other columns, one name twice
+    out.append("".join(lines))
+    lines = frames[6].splitlines(keepends=True)
+    out.append("".join(f"  {line.rstrip()}  \n" if k < 9 else line for k, line in enumerate(lines)))
+    out.append(frames[7].replace("\n", "\r\n"))
+    lines = frames[8].splitlines(keepends=True)
+    fields = lines[10].split()
+    fields[2], fields[3], fields[4] = "inf", "-inf", "-0"
+    lines[10] = " ".join(fields) + "\n"
+    out.append("".join(lines))
+    out.extend(frames[9:])
+    out.append("\n\n")
+    return "".join(out)
+
+
+CHUNKS = [1, 7, 100, 4096, 1 << 16, dump_module._CHUNK_BYTES]
+
+
+@pytest.mark.parametrize("suffix", ["", ".gz"])
+@pytest.mark.parametrize("chunk", CHUNKS)
+def test_chunked_reading_matches_frame_by_frame(
+    a_run: Path, tmp_path: Path, monkeypatch: pytest.MonkeyPatch, chunk: int, suffix: str
+) -> None:
+    monkeypatch.setattr(dump_module, "_CHUNK_BYTES", chunk)
+    monkeypatch.setattr(dump_module, "_GZ_MARGIN", min(chunk, dump_module._GZ_MARGIN))
+    real = a_run / "contacts.dump"
+    copy = _write(tmp_path / ("real.dump" + suffix), real.read_bytes() * 3)
+    frames, error = _assert_same_outcome(copy)
+    assert error is None
+    expected = plain_frames(real, "NUMBER OF ENTRIES") * 3
+    assert [f.timestep for f in frames] == [step for step, _, _ in expected]
+    for frame, (_, columns, rows) in zip(frames, expected, strict=True):
+        assert list(frame.data.columns) == columns
+        np.testing.assert_array_equal(frame.data.to_numpy(), np.array(rows))
+
+    unusual = _write(tmp_path / ("unusual.dump" + suffix), _unusual_dump(a_run))
+    frames, error = _assert_same_outcome(unusual)
+    assert error is None
+    assert len(frames) == len(frame_starts(real))
+    assert len(frames[3].data) == 0 and list(frames[3].data.columns) == columns
+    assert frames[4].data.isna().sum().sum() == 1
+    assert list(frames[5].data.columns) == ["i", "j", "fx", "fx.1", "fz", "delta"]
+    assert np.isinf(frames[8].data.iloc[1, 2]) and np.signbit(frames[8].data.iloc[1, 4])
+
+
+@pytest.mark.parametrize("chunk", [1, 100, 1 << 16, dump_module._CHUNK_BYTES])
+def test_chunked_per_atom_reading_matches_frame_by_frame(
+    a_run: Path, tmp_path: Path, monkeypatch: pytest.MonkeyPatch, chunk: int
+) -> None:
+    monkeypatch.setattr(dump_module, "_CHUNK_BYTES", chunk)
+    start = (a_run / "particles_start.dump").read_text()
+    end = (a_run / "particles_end.dump").read_text().splitlines(keepends=True)
+    keep = int(end[3]) - 17
+    shorter = "".join([*end[:3], f"{keep}\n", *end[4 : 9 + keep]])
+    path = _write(tmp_path / "atoms.dump", (start + shorter) * 4 + start)
+    frames, error = _assert_same_outcome(path, per_atom=True)
+    assert error is None
+    n_start = int(start.splitlines()[3])
+    assert [len(f.data) for f in frames] == [n_start, keep] * 4 + [n_start]
+    assert all(f.data["id"].dtype == np.int64 for f in frames)
+
+
+def _deep_damage(lines: list[str], starts: list[int], kind: str) -> tuple[list[str], int | None]:
+    """``lines`` damaged in a frame far into the file; the 1-based line the error names."""
+    s = starts[-3]
+    if kind == "number":
+        k = s + 9 + 5
+        fields = lines[k].split()
+        fields[3] = "1.2.3"
+        return [*lines[:k], " ".join(fields) + "\n", *lines[k + 1 :]], k + 1
+    if kind == "missing line":
+        del lines[s + 9 + 3]
+        return lines, starts[-2]  # the block swallows the next frame's ITEM: TIMESTEP
+    if kind == "extra field":
+        k = s + 9 + 4
+        return [*lines[:k], lines[k].rstrip("\n") + " 7\n", *lines[k + 1 :]], k + 1
+    if kind == "garbage":
+        return [*lines[:s], "WARNING: something\n", *lines[s:]], s + 1
+    if kind == "bad count":
+        return [*lines[: s + 3], "12x\n", *lines[s + 4 :]], s + 4
+    if kind == "bad box":
+        return [*lines[: s + 6], "-0.6 three\n", *lines[s + 7 :]], s + 7
+    if kind == "nan":  # not an error: read frame by frame
+        k = s + 9 + 2
+        fields = lines[k].split()
+        fields[2] = "nan"
+        return [*lines[:k], " ".join(fields) + "\n", *lines[k + 1 :]], None
+    raise AssertionError(kind)
+
+
+DAMAGE = ["number", "missing line", "extra field", "garbage", "bad count", "bad box", "nan"]
+
+
+@pytest.mark.parametrize("suffix", ["", ".gz"])
+@pytest.mark.parametrize("chunk", [4096, 1 << 16])
+@pytest.mark.parametrize("kind", DAMAGE)
+def test_damage_deep_in_the_file_names_its_line(
+    a_run: Path,
+    tmp_path: Path,
+    monkeypatch: pytest.MonkeyPatch,
+    kind: str,
+    chunk: int,
+    suffix: str,
+) -> None:
+    # the damage is many chunks into the file: the error still names the line, and the
+    # frames before it are all yielded first
+    monkeypatch.setattr(dump_module, "_CHUNK_BYTES", chunk)
+    text = (a_run / "contacts.dump").read_text() * 6
+    lines = text.splitlines(keepends=True)
+    starts = [k for k, line in enumerate(lines) if line == "ITEM: TIMESTEP\n"]
+    damaged, line = _deep_damage(lines, starts, kind)
+    path = _write(tmp_path / ("damaged.dump" + suffix), "".join(damaged))
+    frames, error = _assert_same_outcome(path)
+    if line is None:
+        assert error is None and len(frames) == len(starts)
+        return
+    assert error is not None and error.startswith(f"ParseError: {path}:{line}: ")
+    assert len(frames) == len(starts) - 3
+
+
+@pytest.mark.parametrize("suffix", ["", ".gz"])
+@pytest.mark.parametrize("chunk", [100, 4096, dump_module._CHUNK_BYTES])
+def test_truncated_after_many_chunks(
+    a_run: Path, tmp_path: Path, monkeypatch: pytest.MonkeyPatch, chunk: int, suffix: str
+) -> None:
+    monkeypatch.setattr(dump_module, "_CHUNK_BYTES", chunk)
+    text = (a_run / "contacts.dump").read_text() * 4
+    n_frames = text.count("ITEM: TIMESTEP\n")
+    middle = text.index("\n", len(text) - 3000) + 1
+    for cut in (text.index(".", middle) + 4, text.rindex("ITEM: ENTRIES") + 5, len(text) - 1):
+        path = _write(tmp_path / ("cut.dump" + suffix), text[:cut])
+        frames, error = _assert_same_outcome(path)
+        assert error is None and len(frames) == n_frames - 1
+        with pytest.warns(TruncatedDumpWarning, match=r"cut\.dump(\.gz)?:\d+: dropped"):
+            list(read_dump_local(path))
+
+
+def _corruptions(data: bytes) -> list[bytes]:
+    """A .gz of ``data`` damaged in different ways, at different depths."""
+    packed = gzip.compress(data)
+    out = []
+    for where in (0.2, 0.5, 0.8):
+        k = int(len(packed) * where)
+        zeroed = bytearray(packed)
+        zeroed[k : k + 64] = bytes(64)
+        flipped = bytearray(packed)
+        flipped[k] ^= 0x55
+        out += [bytes(zeroed), bytes(flipped), packed[:k]]
+    crc = bytearray(packed)
+    crc[-8] ^= 0xFF
+    return [*out, bytes(crc), b"not a gzip file at all\n"]
+
+
+@pytest.mark.parametrize(
+    ("chunk", "margin"), [(dump_module._CHUNK_BYTES, dump_module._GZ_MARGIN), (4096, 65536)]
+)
+def test_corrupt_gz_gives_the_frames_and_error_of_reading_line_by_line(
+    a_run: Path, tmp_path: Path, monkeypatch: pytest.MonkeyPatch, chunk: int, margin: int
+) -> None:
+    # a read error loses a whole chunk: the frames up to the error and the error itself come
+    # from reading the file a line at a time from the first frame not yielded yet
+    monkeypatch.setattr(dump_module, "_CHUNK_BYTES", chunk)
+    monkeypatch.setattr(dump_module, "_GZ_MARGIN", margin)
+    data = (a_run / "contacts.dump").read_bytes() * 8
+    for k, damaged in enumerate(_corruptions(data)):
+        path = tmp_path / f"corrupt{k}.dump.gz"
+        path.write_bytes(damaged)
+        _, error = _assert_same_outcome(path)
+        # zlib fails, or decodes garbage that is not a dump: a ParseError either way
+        assert error is not None and error.startswith(f"ParseError: {path}")
+
+
+def test_memory_is_bounded_by_the_chunk(
+    a_run: Path, tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    # streaming: the first frames arrive after reading about a chunk, not the whole file
+    monkeypatch.setattr(dump_module, "_CHUNK_BYTES", 1 << 16)
+    data = (a_run / "contacts.dump").read_bytes()
+    path = _write(tmp_path / "long.dump", data * 40)
+    handles: list[BinaryIO] = []
+    real_open = dump_module._open
+
+    def spy(p: Path) -> BinaryIO:
+        handles.append(real_open(p))
+        return handles[-1]
+
+    monkeypatch.setattr(dump_module, "_open", spy)
+    frames = read_dump_local(path)
+    first = next(frames)
+    assert first.timestep == int(data.split(b"\n")[1])
+    assert handles[0].tell() <= 3 * (1 << 16) + len(data)
+    assert sum(1 for _ in frames) == 40 * len(frame_starts(a_run / "contacts.dump")) - 1

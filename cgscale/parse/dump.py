@@ -12,9 +12,15 @@ A frame is a run of ``ITEM:`` sections::
     ITEM: ENTRIES c_pgl[1] c_pgl[2] ...   (per-atom dumps: ITEM: ATOMS id type x y ...)
     <count> lines of numbers
 
-Frames are read one at a time (memory does not grow with the number of frames); the block
-of numbers of a frame is handed in one piece to pandas' C parser, which keeps the reader
-above 100 MB/s. ``.gz`` files are decompressed on the fly.
+Frames are yielded one at a time and memory does not grow with the number of frames: the
+file is read a chunk of a few MB at a time (``.gz`` files are decompressed on the fly). The
+numbers of a run of consecutive frames with the same columns (a few MB of them) are handed
+in one piece to pandas' C parser and the table is cut into the frames: one parser call per
+run rather than per frame keeps the reader near 100 MB/s on frames of a few hundred lines
+too. A run in which anything is unusual (a line that is not plain numbers, a NaN, a frame
+whose lines are not followed right away by the next ``ITEM:`` line) is parsed again frame by
+frame by the exact rules below, which are what decide every warning, error and line number:
+the result is the same as reading the file one line and one frame at a time.
 
 Failure modes and what they give:
 
@@ -31,6 +37,7 @@ from __future__ import annotations
 
 import gzip
 import io
+import re
 import warnings
 import zlib
 from collections.abc import Iterator
@@ -67,6 +74,20 @@ class _Truncated(Exception):
         self.problem = problem
 
 
+#: Errors of reading a file (``zlib.error``, ``EOFError``: a corrupt or cut-off ``.gz``).
+_READ_ERRORS = (OSError, EOFError, zlib.error)
+#: Bytes read at a time, and the amount of frame data parsed by one parser call.
+_CHUNK_BYTES = 1 << 22
+#: A ``.gz`` is read ahead by this much before frames are yielded or an error is raised, so
+#: that a corrupt stream stops the reader where reading it a line at a time would have (that
+#: reads ahead 8 KB, a ``BufferedReader``'s buffer); see :func:`_frames_chunked`.
+_GZ_MARGIN = 1 << 20
+
+
+class _ReadFailure(Exception):
+    """Internal: reading a chunk failed; the error is reported by a line-by-line replay."""
+
+
 class _Lines:
     """Binary line reader that counts lines and turns read errors into ParseError."""
 
@@ -83,7 +104,7 @@ class _Lines:
         """The next line (with its line end), or ``b""`` at the end of the file."""
         try:
             raw = self.handle.readline()
-        except (OSError, EOFError, zlib.error) as exc:
+        except _READ_ERRORS as exc:
             raise self._error(exc) from exc
         if raw:
             self.lineno += 1
@@ -93,10 +114,137 @@ class _Lines:
         """Up to ``n`` lines (fewer only at the end of the file)."""
         try:
             lines = list(islice(self.handle, n))
-        except (OSError, EOFError, zlib.error) as exc:
+        except _READ_ERRORS as exc:
             raise self._error(exc) from exc
         self.lineno += len(lines)
         return lines
+
+
+class _Chunks:
+    """The file read ``_CHUNK_BYTES`` at a time, handed out as :class:`_Lines` does (the same
+    lines, split at ``\\n`` only, and the same line count) or a block of lines at a time by
+    :meth:`span`. A read error raises :class:`_ReadFailure`."""
+
+    def __init__(self, path: Path, handle: BinaryIO) -> None:
+        self.path = path
+        self.handle = handle
+        self.buf = b""
+        self.pos = 0  # the unread rest of the file starts at buf[pos]
+        self.lineno = 0  # lines consumed so far
+        self.eof = False  # the end of the file was read (for a .gz: its checksums verified)
+
+    def more(self) -> bool:
+        """Append the next chunk to the unread rest; False at the end of the file."""
+        if self.eof:
+            return False
+        rest = len(self.buf) - self.pos
+        try:
+            data = self.handle.read(max(_CHUNK_BYTES, rest))  # a long frame: grows geometrically
+        except _READ_ERRORS as exc:
+            raise _ReadFailure from exc
+        if not data:
+            self.eof = True
+            return False
+        self.buf = self.buf[self.pos :] + data if rest else data
+        self.pos = 0
+        return True
+
+    def read_ahead(self, n: int) -> None:
+        """Read until ``n`` unread bytes are in the buffer or the file has ended."""
+        while len(self.buf) - self.pos < n and self.more():
+            pass
+
+    def one(self) -> bytes:
+        """The next line (with its line end), or ``b""`` at the end of the file."""
+        i = self.buf.find(b"\n", self.pos)
+        while i < 0:
+            seen = len(self.buf) - self.pos
+            if not self.more():
+                raw = self.buf[self.pos :]
+                self.pos = len(self.buf)
+                if raw:
+                    self.lineno += 1
+                return raw
+            i = self.buf.find(b"\n", seen)
+        raw = self.buf[self.pos : i + 1]
+        self.pos = i + 1
+        self.lineno += 1
+        return raw
+
+    def many(self, n: int) -> list[bytes]:
+        """Up to ``n`` lines (fewer only at the end of the file)."""
+        lines = []
+        for _ in range(n):
+            raw = self.one()
+            if not raw:
+                break
+            lines.append(raw)
+        return lines
+
+    def header(self, pattern: re.Pattern[bytes]) -> tuple[int, int, _Box, list[str]] | None:
+        """The ``ITEM:`` lines of the next frame as :func:`_read_header` gives them, if they
+        are in the buffer in the plain form of ``pattern`` (see :func:`_header_pattern`);
+        else ``None`` and nothing is consumed."""
+        m = pattern.match(self.buf, self.pos)
+        if m is None:
+            return None
+        try:
+            box = tuple(tuple(float(v) for v in _text(m[k]).split()) for k in (3, 4, 5))
+        except ValueError:
+            return None  # for _read_header to report
+        columns = m[6].decode("utf-8", errors="replace").split()
+        if not columns:
+            return None
+        self.pos = m.end()
+        self.lineno += 9
+        return int(m[1]), int(m[2]), box, columns
+
+    def span(self, n: int) -> memoryview | None:
+        """The next ``n`` (> 0) lines in one piece, if they are complete and an ``ITEM:`` line
+        starts right after them (the usual case); else ``None`` and nothing is consumed."""
+        buf, pos = self.buf, self.pos
+        j = _find_item(buf, pos)
+        while j < 0:
+            if self.eof or buf.count(b"\n", pos) > n:
+                return None  # the last frame, or the lines are followed by something else
+            seen = len(buf) - pos
+            self.more()
+            buf, pos = self.buf, self.pos
+            j = _find_item(buf, pos + max(0, seen - 5))
+        if j == pos or buf[j - 1] != 0x0A or buf.count(b"\n", pos, j) != n:
+            return None
+        self.pos = j
+        self.lineno += n
+        return memoryview(buf)[pos:j]
+
+
+_LineSource = _Lines | _Chunks
+
+
+def _find_item(buf: bytes, start: int) -> int:
+    """Where the first ``ITEM: `` at or after ``start`` begins, or -1 (by ``memchr`` for the
+    ``I``, which numbers have only in ``inf``: faster than searching for the whole word)."""
+    j = buf.find(b"I", start)
+    while j >= 0 and not buf.startswith(b"ITEM: ", j):
+        j = buf.find(b"I", j + 1)
+    return j
+
+
+def _header_pattern(count_item: str, table_item: str) -> re.Pattern[bytes]:
+    """The ``ITEM:`` lines of a frame as LAMMPS and LIGGGHTS write them: time step, count,
+    box bounds and the table's header, each line exactly as :func:`_read_header` takes it
+    (the same values), no blank line, no ``ITEM: UNITS`` or ``TIME``. Groups: time step,
+    count, the three box lines, the column names."""
+    return re.compile(
+        rb"ITEM: TIMESTEP\n([0-9]+)\n"
+        + b"ITEM: "
+        + count_item.encode()
+        + rb"\n([0-9]+)\n"
+        + rb"ITEM: BOX BOUNDS[^\n]*\n([^\n]*)\n([^\n]*)\n([^\n]*)\n"
+        + b"ITEM: "
+        + table_item.encode()
+        + rb"([^\n]*)\n"
+    )
 
 
 def _open(path: Path) -> BinaryIO:
@@ -114,7 +262,7 @@ def _text(raw: bytes) -> str:
     return raw.decode("utf-8", errors="replace").strip()
 
 
-def _need(lines: _Lines, what: str) -> str:
+def _need(lines: _LineSource, what: str) -> str:
     """The next line, which must exist and be complete (else the frame is truncated)."""
     raw = lines.one()
     if not raw:
@@ -124,7 +272,7 @@ def _need(lines: _Lines, what: str) -> str:
     return _text(raw)
 
 
-def _int_line(lines: _Lines, what: str) -> int:
+def _int_line(lines: _LineSource, what: str) -> int:
     text = _need(lines, what)
     try:
         value = int(text)
@@ -169,6 +317,16 @@ def _is_number(token: bytes) -> bool:
     return True
 
 
+#: How pandas' C parser reads the table lines (in _parse_block and _parse_joined alike).
+_READ_CSV = {
+    "sep": r"\s+",
+    "header": None,
+    "dtype": np.float64,
+    "engine": "c",
+    "skip_blank_lines": False,
+}
+
+
 def _parse_block(
     path: Path, first_line: int, block: list[bytes], columns: list[str]
 ) -> pd.DataFrame:
@@ -177,14 +335,7 @@ def _parse_block(
     if not block:
         return pd.DataFrame(np.empty((0, n_columns), dtype=np.float64), columns=columns)
     try:
-        table = pd.read_csv(
-            io.BytesIO(b"".join(block)),
-            sep=r"\s+",
-            header=None,
-            dtype=np.float64,
-            engine="c",
-            skip_blank_lines=False,
-        )
+        table = pd.read_csv(io.BytesIO(b"".join(block)), **_READ_CSV)
     except (ValueError, pd.errors.EmptyDataError):
         table = None
     if (
@@ -199,13 +350,95 @@ def _parse_block(
     return table
 
 
-def _frames(path: str | Path, count_item: str, table_item: str) -> Iterator[DumpFrame]:
+_Box = tuple[tuple[float, ...], ...]
+
+
+def _read_header(
+    lines: _LineSource, count_item: str, table_item: str
+) -> tuple[int, int, _Box, list[str]] | None:
+    """The ``ITEM:`` lines of the next frame: (time step, count, box, column names), or
+    ``None`` at the end of the file (blank lines between frames are skipped)."""
+    path = lines.path
+    while True:
+        raw = lines.one()
+        if not raw:
+            return None
+        head = _text(raw)
+        if head:
+            break
+    if head != "ITEM: TIMESTEP":
+        if not raw.endswith(b"\n"):
+            raise _Truncated(lines.lineno, "cut-off ITEM line")
+        raise ParseError(path, lines.lineno, f"expected 'ITEM: TIMESTEP', got {head[:60]!r}")
+    timestep = _int_line(lines, "time step")
+    count: int | None = None
+    box: list[tuple[float, ...]] = []
+    while True:
+        item = _need(lines, "an ITEM line")
+        if item == f"ITEM: {count_item}":
+            count = _int_line(lines, count_item.lower())
+        elif item.startswith("ITEM: BOX BOUNDS"):
+            for _ in range(3):
+                bounds = _need(lines, "box bounds")
+                try:
+                    box.append(tuple(float(v) for v in bounds.split()))
+                except ValueError:
+                    raise ParseError(
+                        path, lines.lineno, f"box bounds: not numbers: {bounds!r}"
+                    ) from None
+        elif item in ("ITEM: UNITS", "ITEM: TIME"):
+            _need(lines, item.removeprefix("ITEM: ").lower())
+        elif item.startswith(f"ITEM: {table_item}"):
+            break
+        else:
+            raise ParseError(
+                path,
+                lines.lineno,
+                f"expected 'ITEM: {count_item}', 'ITEM: BOX BOUNDS' or "
+                f"'ITEM: {table_item} ...', got {item[:60]!r}",
+            )
+    columns = item.removeprefix(f"ITEM: {table_item}").split()
+    if count is None:
+        raise ParseError(path, lines.lineno, f"no 'ITEM: {count_item}' before this table")
+    if not columns:
+        raise ParseError(path, lines.lineno, f"'ITEM: {table_item}' names no columns")
+    return timestep, count, tuple(box), columns
+
+
+def _read_block(lines: _LineSource, count: int, table_item: str) -> list[bytes]:
+    """The ``count`` lines of a frame's table, all complete (else the frame is truncated)."""
+    block = lines.many(count)
+    if len(block) < count:
+        raise _Truncated(lines.lineno, f"{len(block)} of {count} {table_item.lower()} lines")
+    if block and not block[-1].endswith(b"\n"):
+        # a last line without its line end: the number in it may be cut
+        raise _Truncated(lines.lineno, "last line has no line end (cut off)")
+    return block
+
+
+def _finish(frame: pd.DataFrame, box: _Box, table_item: str) -> pd.DataFrame:
+    """Integer per-atom columns as int64, and the box in ``attrs``."""
+    if table_item == "ATOMS":
+        for name in frame.columns:
+            if name in INTEGER_ATOM_COLUMNS:
+                frame[name] = frame[name].to_numpy().astype(np.int64)
+    frame.attrs["box"] = box
+    return frame
+
+
+def _frames(
+    path: str | Path, count_item: str, table_item: str, *, by_line: bool = False
+) -> Iterator[DumpFrame]:
+    """The frames of ``path``, read in chunks, or a line and a frame at a time (``by_line``:
+    the reference the chunked reading is tested against; the same frames, errors, warnings)."""
     path = Path(path)
     handle = _open(path)
     with handle:
-        lines = _Lines(path, handle)
         try:
-            yield from _frames_of(lines, count_item, table_item)
+            if by_line:
+                yield from _frames_by_line(_Lines(path, handle), count_item, table_item)
+            else:
+                yield from _frames_chunked(path, handle, count_item, table_item)
         except _Truncated as cut:
             warnings.warn(
                 f"{path}:{cut.line}: dropped a truncated last frame ({cut.problem})",
@@ -214,66 +447,174 @@ def _frames(path: str | Path, count_item: str, table_item: str) -> Iterator[Dump
             )
 
 
-def _frames_of(lines: _Lines, count_item: str, table_item: str) -> Iterator[DumpFrame]:
-    path = lines.path
-    while True:
-        raw = lines.one()
-        if not raw:
-            return
-        head = _text(raw)
-        if not head:
-            continue  # blank lines between frames
-        if head != "ITEM: TIMESTEP":
-            if not raw.endswith(b"\n"):
-                raise _Truncated(lines.lineno, "cut-off ITEM line")
-            raise ParseError(path, lines.lineno, f"expected 'ITEM: TIMESTEP', got {head[:60]!r}")
-        timestep = _int_line(lines, "time step")
-        count: int | None = None
-        box: list[tuple[float, ...]] = []
-        while True:
-            item = _need(lines, "an ITEM line")
-            if item == f"ITEM: {count_item}":
-                count = _int_line(lines, count_item.lower())
-            elif item.startswith("ITEM: BOX BOUNDS"):
-                for _ in range(3):
-                    bounds = _need(lines, "box bounds")
-                    try:
-                        box.append(tuple(float(v) for v in bounds.split()))
-                    except ValueError:
-                        raise ParseError(
-                            path, lines.lineno, f"box bounds: not numbers: {bounds!r}"
-                        ) from None
-            elif item in ("ITEM: UNITS", "ITEM: TIME"):
-                _need(lines, item.removeprefix("ITEM: ").lower())
-            elif item.startswith(f"ITEM: {table_item}"):
-                break
-            else:
-                raise ParseError(
-                    path,
-                    lines.lineno,
-                    f"expected 'ITEM: {count_item}', 'ITEM: BOX BOUNDS' or "
-                    f"'ITEM: {table_item} ...', got {item[:60]!r}",
-                )
-        columns = item.removeprefix(f"ITEM: {table_item}").split()
-        if count is None:
-            raise ParseError(path, lines.lineno, f"no 'ITEM: {count_item}' before this table")
-        if not columns:
-            raise ParseError(path, lines.lineno, f"'ITEM: {table_item}' names no columns")
+def _frames_by_line(lines: _Lines, count_item: str, table_item: str) -> Iterator[DumpFrame]:
+    """The exact rules: one frame at a time, its lines parsed by :func:`_parse_block`."""
+    while (header := _read_header(lines, count_item, table_item)) is not None:
+        timestep, count, box, columns = header
         first = lines.lineno + 1
-        block = lines.many(count)
-        if len(block) < count:
-            raise _Truncated(lines.lineno, f"{len(block)} of {count} {table_item.lower()} lines")
-        at_eof = bool(block) and not block[-1].endswith(b"\n")
-        if at_eof:
-            # a last line without its line end: the number in it may be cut
-            raise _Truncated(lines.lineno, "last line has no line end (cut off)")
-        frame = _parse_block(path, first, block, _unique(columns))
-        if table_item == "ATOMS":
-            for name in frame.columns:
-                if name in INTEGER_ATOM_COLUMNS:
-                    frame[name] = frame[name].to_numpy().astype(np.int64)
-        frame.attrs["box"] = tuple(box)
-        yield DumpFrame(timestep, frame)
+        block = _read_block(lines, count, table_item)
+        frame = _parse_block(lines.path, first, block, _unique(columns))
+        yield DumpFrame(timestep, _finish(frame, box, table_item))
+
+
+def _replay(path: Path, skip: int, count_item: str, table_item: str) -> Iterator[DumpFrame]:
+    """:func:`_frames_by_line` from line ``skip + 1`` on, in a fresh handle: after a read
+    error, the frames and the error of reading the file a line at a time from there."""
+    with _open(path) as handle:
+        lines = _Lines(path, handle)
+        while lines.lineno < skip and lines.one():
+            pass
+        yield from _frames_by_line(lines, count_item, table_item)
+
+
+class _Columns(NamedTuple):
+    names: list[str]  # made unique
+    index: pd.Index
+
+
+class _Pending(NamedTuple):
+    """A frame read but not parsed yet."""
+
+    timestep: int
+    box: _Box
+    columns: _Columns
+    first: int  # line number of its first table line
+    count: int
+    data: bytes | memoryview  # its table lines
+
+
+def _frames_chunked(
+    path: Path, handle: BinaryIO, count_item: str, table_item: str
+) -> Iterator[DumpFrame]:
+    """The frames, read by :class:`_Chunks`: the ``ITEM:`` lines of each frame by the exact
+    rules of :func:`_read_header`, the tables of up to ``_CHUNK_BYTES`` of frames at a time
+    by :func:`_parse_runs`. The same frames, errors and warnings as :func:`_frames_by_line`:
+
+    - a ``ParseError`` or truncation in the ``ITEM:`` lines is raised (or the frame dropped)
+      after the frames before it are parsed and yielded, as reading a frame at a time would;
+    - a read error loses a whole chunk: the frames not yielded yet, then the error, come from
+      :func:`_replay`, which reads the file from the first of them on a line at a time. For a
+      ``.gz`` that way of reading would stop at the corrupt spot as soon as it reads (ahead)
+      into it, so frames and other errors are yielded or raised only once ``_GZ_MARGIN``
+      bytes beyond them have been decompressed without error (or the end of the file read).
+    """
+    src = _Chunks(path, handle)
+    gz = path.suffix == ".gz"
+    pattern = _header_pattern(count_item, table_item)
+    known: dict[tuple[str, ...], _Columns] = {}
+    pending: list[_Pending] = []
+    size = 0  # bytes of table lines in pending
+    restart = 0  # lines before the first pending frame
+    while True:
+        start = src.lineno
+        failure: ParseError | _Truncated | None = None
+        try:
+            header = src.header(pattern) or _read_header(src, count_item, table_item)
+            if header is None:
+                break
+            timestep, count, box, names = header
+            first = src.lineno + 1
+            data: bytes | memoryview | None = src.span(count) if count else b""
+            if data is None:
+                data = b"".join(_read_block(src, count, table_item))
+        except _ReadFailure:
+            yield from _replay(path, restart if pending else start, count_item, table_item)
+            return
+        except (ParseError, _Truncated) as exc:
+            failure = exc
+        if failure is not None:
+            if gz:
+                try:
+                    src.read_ahead(_GZ_MARGIN)
+                except _ReadFailure:
+                    yield from _replay(path, restart if pending else start, count_item, table_item)
+                    return
+            yield from _parse_runs(path, pending, table_item)
+            raise failure
+        key = tuple(names)
+        columns = known.get(key)
+        if columns is None:
+            if len(known) >= 1000:  # a new header in every frame: no point in remembering
+                known.clear()
+            unique = _unique(names)
+            columns = known[key] = _Columns(unique, pd.Index(unique))
+        if not pending:
+            restart = start
+        pending.append(_Pending(timestep, box, columns, first, count, data))
+        size += len(data)
+        if size >= _CHUNK_BYTES and (not gz or len(src.buf) - src.pos >= _GZ_MARGIN or src.eof):
+            yield from _parse_runs(path, pending, table_item)
+            pending, size = [], 0
+    yield from _parse_runs(path, pending, table_item)
+
+
+def _parse_runs(path: Path, pending: list[_Pending], table_item: str) -> Iterator[DumpFrame]:
+    """The pending frames, a run of consecutive frames with the same columns at a time."""
+    i = 0
+    while i < len(pending):
+        columns = pending[i].columns
+        j = i + 1
+        while j < len(pending) and pending[j].columns is columns:
+            j += 1
+        yield from _parse_run(path, pending[i:j], columns, table_item)
+        i = j
+
+
+def _parse_run(
+    path: Path, run: list[_Pending], columns: _Columns, table_item: str
+) -> Iterator[DumpFrame]:
+    """The frames of ``run``: their table lines in one :func:`pandas.read_csv` call, cut into
+    frames; a frame with a NaN in it, or every frame if that call does not give a row of
+    numbers per line, by :func:`_parse_block`."""
+    table, has_nan = _parse_joined(run, len(columns.names))
+    offset = 0
+    for p in run:
+        end = offset + p.count
+        if table is None or not p.count or (has_nan is not None and has_nan[offset:end].any()):
+            frame = _parse_block(path, p.first, _split_lines(p.data), columns.names)
+        else:
+            # copies: a frame kept does not keep the run's table alive (its values are laid
+            # out column by column, as read_csv does), and setting the name of its columns
+            # does not name those of the other frames
+            values = np.array(table[offset:end], order="F")
+            frame = pd.DataFrame(values, columns=columns.index.copy(), copy=False)
+        offset = end
+        yield DumpFrame(p.timestep, _finish(frame, p.box, table_item))
+
+
+def _parse_joined(
+    run: list[_Pending], n_columns: int
+) -> tuple[np.ndarray | None, np.ndarray | None]:
+    """The table lines of ``run`` as one ``(lines, n_columns)`` float64 array, and which of
+    its rows have a NaN (``None``: none has); ``(None, None)`` unless every line, and no more,
+    gave a row of ``n_columns`` fields.
+
+    The rows without a NaN are then lines of ``n_columns`` numbers, which :func:`_parse_block`
+    (the same parser call, which converts each field on its own) takes as they are: the same
+    values. A quote or a carriage return (which would let rows and lines differ) or a NUL
+    leaves the whole run to :func:`_parse_block`."""
+    total = sum(p.count for p in run)
+    if not total:
+        return None, None
+    joined = b"".join([p.data for p in run])
+    if b'"' in joined or b"\r" in joined or b"\0" in joined:
+        return None, None
+    try:
+        table = pd.read_csv(io.BytesIO(joined), **_READ_CSV)
+    except Exception:  # whatever the parser objects to, _parse_block decides frame by frame
+        return None, None
+    if table.shape != (total, n_columns):
+        return None, None
+    values = table.to_numpy(dtype=np.float64, copy=False)
+    nan = np.isnan(values)
+    return values, (nan.any(axis=1) if nan.any() else None)
+
+
+def _split_lines(data: bytes | memoryview) -> list[bytes]:
+    """Complete lines, each with its line end."""
+    parts = bytes(data).split(b"\n")
+    parts.pop()  # after the last line end
+    return [part + b"\n" for part in parts]
 
 
 def _unique(columns: list[str]) -> list[str]:
