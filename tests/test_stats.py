@@ -351,8 +351,8 @@ def test_cli_report_and_2d_measure(tiny_campaign: Path, tmp_path: Path) -> None:
 
 def test_cli_report_errors_are_one_red_line(tmp_path: Path) -> None:
     result = CliRunner().invoke(app, ["report", str(tmp_path / "nowhere")])
-    assert result.exit_code == 1
+    assert result.exit_code == 2  # bad input
     assert result.output.strip().startswith("error:")
     assert "no campaign.json" in result.output and "Traceback" not in result.output
     result = CliRunner().invoke(app, ["report", str(tmp_path), "--measure", "force"])
-    assert result.exit_code == 1
+    assert result.exit_code == 2

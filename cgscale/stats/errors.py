@@ -15,3 +15,5 @@ class StatsError(PathProblem, ValueError):
     problem:
         What is wrong and, where it helps, what to do, in one sentence.
     """
+
+    exit_code = 2  # a directory that is not a usable campaign is bad input
