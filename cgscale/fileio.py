@@ -39,3 +39,24 @@ def write_json_atomic(path: Path, data: Any, *, sync_dir: bool = True) -> None:
     """JSON with two-space indents, no NaN, a final newline; atomically."""
     text = json.dumps(data, indent=2, allow_nan=False) + "\n"
     write_text_atomic(path, text, sync_dir=sync_dir)
+
+
+def read_json_object(
+    path: Path, error: type[Exception], *, what: str = "JSON", hint: str = ""
+) -> dict[str, Any] | None:
+    """The JSON object in ``path``, None if the file does not exist.
+
+    An unreadable file or one that is not a JSON object raises ``error(path, problem)``
+    (one of the package's path errors, so the message names the file); ``hint`` says what to
+    do about it.
+    """
+    tail = f"; {hint}" if hint else ""
+    try:
+        data = json.loads(path.read_text(encoding="utf-8"))
+    except FileNotFoundError:
+        return None
+    except (OSError, UnicodeDecodeError, json.JSONDecodeError) as exc:
+        raise error(path, f"unreadable {what} ({exc}){tail}") from exc
+    if not isinstance(data, dict):
+        raise error(path, f"not a {what} object{tail}")
+    return data

@@ -17,36 +17,14 @@ from cgscale.errors import CgscaleError
 from cgscale.parse import ParseError, TruncatedLineWarning, iter_markers, read_log
 from cgscale.parse import log as log_module
 
-from .conftest import need_liggghts
+from .conftest import falling_spheres_deck, need_liggghts
 
 DT = 1e-5
 # 64 spheres on a simple cubic lattice falling under gravity onto a primitive floor; two runs
 # (100 + 60 steps, thermo every 20) with a custom thermo_style of v_, c_ and c_[i] columns
-DECK = f"""\
-atom_style      sphere
-atom_modify     map array
-boundary        f f f
-newton          off
-communicate     single vel yes
-units           si
-region          box block 0 0.1 0 0.1 0 0.1 units box
-create_box      1 box
-neighbor        0.002 bin
-neigh_modify    delay 0
-fix m1 all property/global youngsModulus peratomtype 5.e6
-fix m2 all property/global poissonsRatio peratomtype 0.45
-fix m3 all property/global coefficientRestitution peratomtypepair 1 0.3
-fix m4 all property/global coefficientFriction peratomtypepair 1 0.5
-pair_style      gran model hertz tangential history
-pair_coeff      * *
-timestep        {DT}
-lattice         sc 0.02
-region          fill block 0.01 0.09 0.01 0.09 0.01 0.09 units box
-create_atoms    1 region fill
-set             group all diameter 0.008 density 2500
-fix gravi all gravity 9.81 vector 0.0 0.0 -1.0
-fix floor all wall/gran model hertz tangential history primitive type 1 zplane 0.0
-fix integr all nve/sphere
+DECK = (
+    falling_spheres_deck(DT)
+    + """\
 compute ke all ke
 variable az atom abs(z)
 variable avz atom abs(vz)
@@ -62,6 +40,7 @@ print "CGSCALE loading_start step=$(step) n_load=60"
 run 60
 print "CGSCALE loading_done step=$(step) eps=$(v_eps)"
 """
+)
 
 COLUMNS = ["Step", "phase", "Time", "eps", "Atoms", "ke", "zmx[1]", "run", "boundary"]
 STEPS = [0, 20, 40, 60, 80, 100, 100, 120, 140, 160]

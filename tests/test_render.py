@@ -193,9 +193,14 @@ def test_run_one_cli_done_then_kept(tmp_path: Path) -> None:
     markers = (run.run_dir / "screen.txt").read_text()
     assert f"n_load={record['steps']['loading']}" in markers
     before = (run.run_dir / "DONE.json").read_bytes()
+    screen_mtime = (run.run_dir / "screen.txt").stat().st_mtime_ns
     again = CliRunner().invoke(app, ["run-one", str(run.run_dir), "--json"])
-    assert again.exit_code == 0 and "already" not in again.stdout
+    assert again.exit_code == 0
+    assert json.loads(again.stdout) == done  # the existing record, returned as it is
     assert (run.run_dir / "DONE.json").read_bytes() == before
+    assert (run.run_dir / "screen.txt").stat().st_mtime_ns == screen_mtime  # not run again
+    plain = CliRunner().invoke(app, ["run-one", str(run.run_dir)])
+    assert "done (already done)" in plain.stdout
 
 
 @pytest.mark.liggghts

@@ -22,7 +22,7 @@ from cgscale.dispatch import (
     run_one,
 )
 
-from .conftest import need_liggghts
+from .conftest import falling_spheres_deck, need_liggghts
 
 DONE_KEYS = {
     "run_id",
@@ -49,31 +49,9 @@ def tiny_deck(
 ) -> str:
     """A few dozen spheres under gravity: a settling run, then a 'loading' run with markers."""
     end = 'print "CGSCALE loading_done step=$(step)"\n' if done else ""
-    return f"""\
-atom_style      sphere
-atom_modify     map array
-boundary        f f f
-newton          off
-communicate     single vel yes
-units           si
-region          box block 0 0.1 0 0.1 0 0.1 units box
-create_box      1 box
-neighbor        0.002 bin
-neigh_modify    delay 0
-fix m1 all property/global youngsModulus peratomtype 5.e6
-fix m2 all property/global poissonsRatio peratomtype 0.45
-fix m3 all property/global coefficientRestitution peratomtypepair 1 0.3
-fix m4 all property/global coefficientFriction peratomtypepair 1 0.5
-pair_style      gran model hertz tangential history
-pair_coeff      * *
-timestep        1e-5
-lattice         sc 0.02
-region          fill block 0.01 0.09 0.01 0.09 0.01 0.09 units box
-create_atoms    1 region fill
-set             group all diameter 0.008 density 2500
-fix gravi all gravity 9.81 vector 0.0 0.0 -1.0
-fix floor all wall/gran model hertz tangential history primitive type 1 zplane 0.0
-fix integr all {fix_style}
+    return (
+        falling_spheres_deck(1e-5, fix_style)
+        + f"""\
 compute ke all ke
 thermo_style    custom step atoms c_ke time
 thermo          25
@@ -81,6 +59,7 @@ run 50
 print "CGSCALE loading_start step=$(step) n_load={n_load}"
 run {n_run}
 {end}"""
+    )
 
 
 def make_run_dir(root: Path, deck_text: str, *, completion: bool = True, name: str = "run") -> Path:

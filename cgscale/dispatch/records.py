@@ -128,14 +128,10 @@ def load_spec(run_dir: Path) -> RunSpec:
 
 
 def _read_json_record(path: Path) -> dict[str, Any] | None:
-    try:
-        data = json.loads(path.read_text(encoding="utf-8"))
-    except FileNotFoundError:
-        return None
-    except (OSError, UnicodeDecodeError, json.JSONDecodeError) as exc:
-        raise RecordError(path, f"unreadable record ({exc}); delete it to run again") from exc
-    if not isinstance(data, dict) or data.get("status") not in ("done", "failed", "interrupted"):
-        raise RecordError(path, "not a cgscale run record; delete it to run again")
+    hint = "delete it to run again"
+    data = fileio.read_json_object(path, RecordError, what="record", hint=hint)
+    if data is not None and data.get("status") not in ("done", "failed", "interrupted"):
+        raise RecordError(path, f"not a cgscale run record; {hint}")
     return data
 
 

@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import json
 from dataclasses import dataclass
 from enum import StrEnum
 from pathlib import Path
@@ -12,6 +11,7 @@ from cgscale.dispatch.errors import RecordError
 from cgscale.dispatch.lock import is_locked
 from cgscale.dispatch.run_one import DONE, FAILED, INTERRUPTED, LOCK, STATEPOINT
 from cgscale.errors import PathProblem
+from cgscale.fileio import read_json_object
 
 CAMPAIGN_INDEX = "campaign.json"
 
@@ -80,13 +80,7 @@ def find_campaign_dir(path: Path) -> Path:
 
 
 def _json(path: Path) -> dict[str, Any] | None:
-    try:
-        data = json.loads(path.read_text(encoding="utf-8"))
-    except FileNotFoundError:
-        return None
-    except (OSError, UnicodeDecodeError, json.JSONDecodeError) as exc:
-        raise RecordError(path, f"unreadable ({exc})") from exc
-    return data if isinstance(data, dict) else None
+    return read_json_object(path, RecordError)
 
 
 def run_status(run_dir: Path, current: bool, plan: dict[str, Any] | None = None) -> RunStatus:

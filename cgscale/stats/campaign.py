@@ -32,7 +32,6 @@ per-sample errors. So, for the first n samples (ordered by seed) at each h:
 
 from __future__ import annotations
 
-import json
 import math
 from dataclasses import dataclass
 from fractions import Fraction
@@ -43,6 +42,7 @@ import numpy as np
 import pandas as pd
 
 from cgscale.errors import CgscaleError
+from cgscale.fileio import read_json_object
 from cgscale.scaling.rules import get_rule
 from cgscale.stats.curve import STATEPOINT_FILE, build_curve, fit_gradient, write_curve
 from cgscale.stats.errors import StatsError
@@ -179,15 +179,7 @@ def is_reference(h: float) -> bool:
 
 
 def _read_json(path: Path) -> dict[str, Any] | None:
-    try:
-        data = json.loads(path.read_text(encoding="utf-8"))
-    except FileNotFoundError:
-        return None
-    except (OSError, UnicodeDecodeError, json.JSONDecodeError) as exc:
-        raise StatsError(path, f"unreadable JSON ({exc})") from exc
-    if not isinstance(data, dict):
-        raise StatsError(path, "not a JSON object")
-    return data
+    return read_json_object(path, StatsError)
 
 
 def load_index(campaign_dir: Path) -> dict[str, Any]:
