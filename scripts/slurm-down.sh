@@ -1,13 +1,16 @@
 #!/usr/bin/env bash
-# Stop the single-node Slurm that scripts/slurm-up.sh started: slurmd, slurmctld (through the
-# pid files its slurm.conf names) and munged if slurm-up.sh started it. Idempotent.
-#   --purge   also remove $CGSCALE_SLURM_DIR (default /tmp/cgscale-slurm) and the
-#             /etc/slurm/slurm.conf and cgroup.conf that slurm-up.sh wrote
+# Stop the single-node Slurm that scripts/slurm-up.sh started (with or without --private) from
+# CGSCALE_SLURM_DIR (default /tmp/cgscale-slurm): slurmd, slurmctld (through the pid files
+# its slurm.conf names) and munged if slurm-up.sh started it for this directory. Idempotent.
+#   --purge   also remove $CGSCALE_SLURM_DIR and the slurm.conf and cgroup.conf that
+#             slurm-up.sh wrote for it beside CGSCALE_SLURM_SYSTEM_CONF (default
+#             /etc/slurm/slurm.conf); files it did not write are never removed
 set -euo pipefail
 
 DIR=${CGSCALE_SLURM_DIR:-/tmp/cgscale-slurm}
+SYSTEM_CONF=${CGSCALE_SLURM_SYSTEM_CONF:-/etc/slurm/slurm.conf}
 MARKER="# written by cgscale scripts/slurm-up.sh"
-ETC=/etc/slurm
+ETC=$(dirname "$SYSTEM_CONF")
 purge=0
 case "${1:-}" in
     "") ;;
@@ -16,10 +19,15 @@ case "${1:-}" in
 esac
 
 say() { echo "slurm-down: $*"; }
+ours() { grep -qxF "$MARKER" "$1" 2>/dev/null; }
+mine() { ours "$1" && grep -qxF "StateSaveLocation=$DIR/state" "$1"; }  # written for $DIR?
 [ "$(id -u)" -eq 0 ] || { echo "slurm-down: error: must run as root" >&2; exit 1; }
 
-conf=$ETC/slurm.conf
-if [ -f "$conf" ] && ! grep -qxF "$MARKER" "$conf"; then
+# the configuration the daemons of $DIR were started with: its own copy, or (written by an
+# older slurm-up.sh) the system one if that was written for $DIR
+conf=$DIR/etc/slurm.conf
+if [ ! -f "$conf" ] && mine "$ETC/slurm.conf"; then conf=$ETC/slurm.conf; fi
+if [ -f "$conf" ] && ! ours "$conf"; then
     echo "slurm-down: error: $conf was not written by scripts/slurm-up.sh; not touching that Slurm" >&2
     exit 1
 fi
@@ -39,17 +47,23 @@ key() { [ -f "$conf" ] && sed -n "s/^$1=//p" "$conf" | tail -n 1 || true; }
 stop_pidfile slurmd "$(key SlurmdPidFile)"
 stop_pidfile slurmctld "$(key SlurmctldPidFile)"
 
-if [ -f /run/munge/.started-by-cgscale ]; then
+# munged is stopped by the directory whose slurm-up.sh started it (an empty mark: an older one)
+started=/run/munge/.started-by-cgscale
+if [ -f "$started" ] && { [ ! -s "$started" ] || [ "$(cat "$started")" = "$DIR" ]; }; then
     stop_pidfile munged /run/munge/munged.pid
-    rm -f /run/munge/.started-by-cgscale
+    rm -f "$started"
 else
-    say "munged left alone (not started by slurm-up.sh)"
+    say "munged left alone (not started by slurm-up.sh for $DIR)"
 fi
 
 if [ "$purge" -eq 1 ]; then
     rm -rf "$DIR"
-    for name in slurm.conf cgroup.conf; do
-        if [ -f "$ETC/$name" ] && grep -qxF "$MARKER" "$ETC/$name"; then rm -f "$ETC/$name"; fi
-    done
-    say "removed $DIR and the configuration in $ETC"
+    removed=""
+    if mine "$ETC/slurm.conf"; then
+        for name in slurm.conf cgroup.conf; do
+            if ours "$ETC/$name"; then rm -f "$ETC/$name"; fi
+        done
+        removed=" and the configuration in $ETC"
+    fi
+    say "removed $DIR$removed"
 fi

@@ -11,6 +11,7 @@ import shutil
 import subprocess
 import sys
 import time
+from collections.abc import Iterator
 from pathlib import Path
 
 import pytest
@@ -37,6 +38,7 @@ from cgscale.dispatch.slurm import (
     submit,
 )
 
+from . import slurm_env
 from .conftest import CAMPAIGNS, ROOT, need_liggghts
 
 runner = CliRunner()
@@ -428,35 +430,66 @@ def _wired() -> bool:
     return proc.returncode == 0
 
 
+def _slurm_up(args: tuple[str, ...], timeout: float) -> subprocess.CompletedProcess[str]:
+    return subprocess.run(
+        ["bash", str(ROOT / "scripts" / "slurm-up.sh"), *args],
+        capture_output=True,
+        text=True,
+        stdin=subprocess.DEVNULL,
+        timeout=timeout,
+    )
+
+
 @pytest.fixture(scope="session")
-def slurm_up() -> str:
-    """A one-node Slurm from scripts/slurm-up.sh; returns its output."""
+def slurm_up() -> Iterator[str]:
+    """The Slurm of the real tests (tests/slurm_env.py says which, or why none): a one-node
+    Slurm from scripts/slurm-up.sh, or with CGSCALE_TEST_SLURM=existing the machine's own.
+    Every Slurm command of the tests and of cgscale gets its SLURM_CONF (or SBATCH_PARTITION)
+    through the environment; yields the script's output."""
+    try:
+        choice = slurm_env.choose(os.environ)
+    except ValueError as exc:
+        pytest.fail(str(exc))
+    if isinstance(choice, str):
+        pytest.skip(choice)
     need_liggghts()
-    missing = [
-        e for e in ("sbatch", "squeue", "slurmctld", "slurmd", "munged") if not shutil.which(e)
-    ]
+    needed = ("sbatch", "squeue", "scancel", "sinfo")
+    if choice.mode != "existing":
+        needed += ("slurmctld", "slurmd", "munged")
+    missing = [e for e in needed if not shutil.which(e)]
     if missing:
         pytest.skip(
             f"Slurm is not installed ({', '.join(missing)} missing); "
             "scripts/setup.sh installs slurm-wlm and munge"
         )
-    if os.geteuid() != 0:
-        pytest.skip("starting slurmctld, slurmd and munged needs root (scripts/slurm-up.sh)")
-    proc = subprocess.run(
-        ["bash", str(ROOT / "scripts" / "slurm-up.sh")],
-        capture_output=True,
-        text=True,
-        stdin=subprocess.DEVNULL,
-        timeout=120,
-    )
-    if proc.returncode != 0:
-        pytest.fail(f"scripts/slurm-up.sh failed:\n{proc.stdout}{proc.stderr}")
-    second = subprocess.run(
-        ["bash", str(ROOT / "scripts" / "slurm-up.sh")], capture_output=True, text=True, timeout=60
-    )
-    assert second.returncode == 0, second.stdout + second.stderr
-    assert "already running" in second.stdout and "started" not in second.stdout  # idempotent
-    return proc.stdout
+    with pytest.MonkeyPatch.context() as env:
+        if choice.mode == "existing":
+            assert choice.partition is not None
+            env.setenv("SBATCH_PARTITION", choice.partition)
+            proc = subprocess.run(
+                ["sinfo", "-h", "-p", choice.partition, "-o", "%a"],
+                capture_output=True,
+                text=True,
+                timeout=60,
+            )
+            if proc.returncode != 0 or "up" not in proc.stdout.split():
+                pytest.fail(
+                    f"CGSCALE_TEST_SLURM=existing: partition {choice.partition!r} is not up "
+                    f"(sinfo: {(proc.stderr or proc.stdout).strip() or 'nothing'})"
+                )
+            yield ""
+            return
+        if os.geteuid() != 0:
+            pytest.skip("starting slurmctld, slurmd and munged needs root (scripts/slurm-up.sh)")
+        assert choice.slurm_conf is not None
+        env.setenv("SLURM_CONF", choice.slurm_conf)
+        proc = _slurm_up(choice.up_args, timeout=120)
+        if proc.returncode != 0:
+            pytest.fail(f"scripts/slurm-up.sh failed:\n{proc.stdout}{proc.stderr}")
+        second = _slurm_up(choice.up_args, timeout=60)
+        assert second.returncode == 0, second.stdout + second.stderr
+        assert "already running" in second.stdout and "started" not in second.stdout  # idempotent
+        yield proc.stdout
 
 
 @pytest.fixture
@@ -594,7 +627,10 @@ def test_resubmit_failed_submits_only_the_failed_run(slurm: None, tmp_path: Path
     assert nothing.exit_code == 0 and "nothing to submit (2 of 2 runs done)" in nothing.output
 
 
-def test_sbatch_error_is_one_line_with_its_stderr(slurm: None, tmp_path: Path) -> None:
+def test_sbatch_error_is_one_line_with_its_stderr(
+    slurm: None, tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    monkeypatch.delenv("SBATCH_PARTITION", raising=False)  # it would override the script's
     root = _fake_campaign(tmp_path / "out" / "c", {"a": None})
     with pytest.raises(SlurmError) as info:
         submit(root, ["a"], SlurmOptions(partition="no-such-partition"))
