@@ -222,7 +222,7 @@ def _warn_not_quasi_static(plans: list[Any]) -> None:
 def _expand_table(spec: Any, plans: list[Any]) -> None:
     table = Table(title=f"campaign {spec.campaign}: {len(plans)} runs ({spec.mode.value})")
     columns = ["run id", "rule", "h", "seed", "LIGGGHTS seed", "particles", "dt (s)"]
-    columns += ["growth", "consol. max", "loading", "inertial no."]
+    columns += ["steps (at most)", "inertial no."]
     for column in columns:
         justify = "left" if column in ("run id", "rule") else "right"
         table.add_column(column, justify=justify)
@@ -235,10 +235,8 @@ def _expand_table(spec: Any, plans: list[Any]) -> None:
             str(p.liggghts_seed),
             str(p.n_particles),
             f"{p.timestep:.4g}",
-            str(p.steps["growth"]),
-            str(p.steps["consolidation_max"]),
-            str(p.steps["loading"]),
-            f"{p.inertial_number:.2e}",
+            str(p.planned_steps),
+            "-" if p.inertial_number != p.inertial_number else f"{p.inertial_number:.2e}",
         )
     stdout.print(table)
 
@@ -521,7 +519,12 @@ def _number_or_text(text: str) -> float | str:
         return text
 
 
-from cgscale import cli_batch, cli_report, cli_verify  # noqa: E402, F401  (register their commands)
+from cgscale import (  # noqa: E402, F401  (register their commands)
+    cli_batch,
+    cli_report,
+    cli_templates,
+    cli_verify,
+)
 
 
 def main() -> None:

@@ -11,12 +11,18 @@ from __future__ import annotations
 
 import hashlib
 import json
+import math
 from dataclasses import dataclass, field
 from typing import Any
 
-from cgscale import physics
-from cgscale.deck.parameters import base_values, radius_distribution, step_plan
-from cgscale.deck.templates import Template, load_template
+from cgscale.deck.parameters import (
+    base_values,
+    packing_value,
+    radius_distribution,
+    run_value,
+    step_plan,
+)
+from cgscale.deck.templates import Template, resolve_template
 from cgscale.packing import expected_count
 from cgscale.scaling.engine import Mode, scale_parameters
 from cgscale.scaling.rules import get_rule
@@ -55,10 +61,12 @@ class RunPlan:
     inertial_number: float
     parameters: dict[str, float]
     statepoint: dict[str, Any] = field(repr=False)
+    planned_steps: int = 0
+    """The most steps the run can take (the template's ``run.planned_steps``), for the ETA."""
 
     @property
     def quasi_static(self) -> bool:
-        return self.inertial_number <= QUASI_STATIC_LIMIT
+        return math.isnan(self.inertial_number) or self.inertial_number <= QUASI_STATIC_LIMIT
 
     def to_json(self) -> dict[str, Any]:
         return {
@@ -72,12 +80,22 @@ class RunPlan:
             "n_particles": self.n_particles,
             "timestep": self.timestep,
             "steps": dict(self.steps),
-            "inertial_number": self.inertial_number,
+            "inertial_number": None if math.isnan(self.inertial_number) else self.inertial_number,
+            "planned_steps": self.planned_steps,
         }
 
 
-def _expected_particles(p: dict[str, float], spec: CampaignSpec) -> int:
-    return expected_count(p["width"], p["height"], p["porosity"], radius_distribution(spec, p))
+def template_of(spec: CampaignSpec) -> Template:
+    """The template a validated campaign names, found again (relative to the campaign
+    file's folder), so that an edit of its files shows in the content hash at once."""
+    return resolve_template(spec.template, getattr(spec, "_base_dir", None))
+
+
+def _expected_particles(template: Template, spec: CampaignSpec, p: dict[str, float]) -> int:
+    if not template.packing:
+        return 0
+    dims = [float(packing_value(template, spec, p, k)) for k in ("width", "height", "porosity")]
+    return expected_count(*dims, radius_distribution(template, spec, p))
 
 
 def plan_run(
@@ -86,9 +104,10 @@ def plan_run(
     """Scale the template's parameters for one (rule, h, seed) and derive the run's numbers."""
     rule = get_rule(rule_name)
     mode = Mode(spec.mode)
+    base = base_values(spec, template)
     params = scale_parameters(
-        template.declarations,
-        base_values(spec, template),
+        {name: template.declarations[name] for name in base},
+        base,
         rule,
         h,
         mode,
@@ -104,12 +123,11 @@ def plan_run(
         "campaign_seed": int(spec.campaign_seed),
         "parameters": params,
     }
-    dt = params["timestep"]
-    steps = step_plan(params)
-    mean_diameter = 2.0 * params["radius_mean"]
-    inertial = physics.inertial_number(
-        params["axial_strain_rate"], mean_diameter, params["density"], params["confining_stress"]
-    )
+    dt = run_value(template, "timestep", spec, params)
+    assert dt is not None  # the template loader requires run.timestep
+    steps = step_plan(template, params, spec)
+    inertial = run_value(template, "inertial_number", spec, params)
+    planned = run_value(template, "planned_steps", spec, {**params, **steps})
     return RunPlan(
         run_id=run_id_of(statepoint),
         rule=rule.name,
@@ -118,10 +136,11 @@ def plan_run(
         seed=int(seed),
         liggghts_seed=liggghts_seed(spec.campaign_seed, seed),
         packing_seed=derived_seed(spec.campaign_seed, seed, "packing"),
-        n_particles=_expected_particles(params, spec),
+        n_particles=_expected_particles(template, spec, params),
         timestep=dt,
         steps=steps,
-        inertial_number=inertial,
+        inertial_number=math.nan if inertial is None else inertial,
+        planned_steps=int(planned) if planned is not None else max(steps.values(), default=0),
         parameters=params,
         statepoint=statepoint,
     )
@@ -129,7 +148,7 @@ def plan_run(
 
 def expand(spec: CampaignSpec) -> list[RunPlan]:
     """Every run of the campaign, ordered by rule, scale factor, seed as in the spec."""
-    template = load_template(spec.template)
+    template = template_of(spec)
     return [
         plan_run(spec, template, rule, h, seed)
         for rule in spec.rule

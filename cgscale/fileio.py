@@ -35,6 +35,22 @@ def write_text_atomic(path: Path, text: str, *, mode: int = 0o644, sync_dir: boo
             os.close(dir_fd)
 
 
+def write_bytes_atomic(path: Path, data: bytes, *, mode: int = 0o644) -> None:
+    """Write ``data`` to ``path`` atomically."""
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
+    try:
+        with os.fdopen(fd, "wb") as handle:
+            handle.write(data)
+            handle.flush()
+            os.fsync(handle.fileno())
+        os.chmod(tmp, mode)
+        os.replace(tmp, path)
+    except BaseException:
+        Path(tmp).unlink(missing_ok=True)
+        raise
+
+
 def write_json_atomic(path: Path, data: Any, *, sync_dir: bool = True) -> None:
     """JSON with two-space indents, no NaN, a final newline; atomically."""
     text = json.dumps(data, indent=2, allow_nan=False) + "\n"

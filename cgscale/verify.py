@@ -52,25 +52,24 @@ from typing import Any
 import numpy as np
 import pandas as pd
 
-# _check_numerics: the render-time check, run per factor so that one bad h fails alone
-from cgscale.deck.render import _check_numerics, campaign_dir, write_atomic
-from cgscale.deck.templates import load_template
+# check_numerics: the render-time check, run per factor so that one bad h fails alone
+from cgscale.deck.expressions import ExpressionError, evaluate
+from cgscale.deck.render import campaign_dir, check_numerics, write_atomic
+from cgscale.deck.templates import MeasureDecl, Template
 from cgscale.dispatch.local import CampaignResult, Event, LocalCampaign
 from cgscale.errors import CgscaleError, PathProblem, SpecError
-from cgscale.expand import expand
+from cgscale.expand import expand, template_of
 from cgscale.parse import BOUNDARY_COLUMN, RUN_COLUMN, read_log
 from cgscale.scaling.engine import Mode
 from cgscale.scaling.rules import get_rule
 from cgscale.spec.models import CampaignSpec
-from cgscale.stats import build_curve, fit_gradient
+from cgscale.stats import MeasureSpec, build_curve, fit_measure
 
 DEFAULT_TOLERANCE = 0.1
 #: Criterion (a): largest relative thermo deviation of an exact twin in the growth phase.
 THERMO_TOLERANCE = 1e-6
 #: A value's deviation is relative to at least this fraction of the column's largest |x_1|.
 RELATIVE_FLOOR = 1e-3
-#: The force measure of criterion (b).
-MEASURE = "average_contact_force"
 #: The deterministic horizon: the thermo rows of this phase, up to this step of the h = 1 run.
 GROWTH_PHASE = 1
 HORIZON_STEPS = 2500
@@ -89,32 +88,30 @@ class Column:
     """Absolute floor of the denominator, in the column's h = 1 SI unit."""
 
 
-#: Every thermo column of each template and the quantity whose factor scales it.
-THERMO_QUANTITIES: dict[str, dict[str, Column]] = {
-    "biaxial2d": {
-        "Step": Column(None),
-        "phase": Column(None),
-        "Time": Column("time"),
-        "eps": Column("strain", floor=1e-9),
-        "s_left": Column("stress"),
-        "s_right": Column("stress"),
-        "s_top": Column("stress"),
-        "s_bot": Column("stress"),
-        "nc": Column(None),
-        "fn_mean": Column("contact_force"),
-        "fn_2d": Column("contact_force", plane=True),
-        "ke": Column("kinetic_energy"),
-        "vrms_c": Column("velocity"),
-        "Atoms": Column(None),
-        "zmax": Column("length", floor=1e-9),
-        "vzmax": Column("velocity", floor=1e-9),
-        "rmin": Column("length"),
-        "rmax": Column("length"),
-        "w_s": Column("length"),
-        "h_s": Column("length"),
-        "conv": Column(None),
-    }
-}
+def thermo_columns(
+    template: Template, parameters: dict[str, float] | None = None
+) -> dict[str, Column]:
+    """The template's thermo columns (``thermo:`` of template.yaml) as :class:`Column`.
+
+    A ``floor`` may be an expression over the h = 1 run's ``parameters``
+    (``1e-3 * confining_stress``); without them such a floor counts as 0.
+    """
+    out: dict[str, Column] = {}
+    for name, decl in template.thermo.items():
+        floor = decl.get("floor", 0.0)
+        if isinstance(floor, str):
+            try:
+                floor = evaluate(floor, parameters) if parameters is not None else 0.0
+            except ExpressionError as exc:
+                raise VerifyError(
+                    str(template.path / "template.yaml"), f"thermo.{name}.floor: {exc}"
+                ) from None
+        out[name] = Column(
+            quantity=decl.get("quantity"),
+            plane=bool(decl.get("plane", False)),
+            floor=float(floor),
+        )
+    return out
 
 
 class VerifyError(PathProblem, ValueError):
@@ -164,11 +161,16 @@ def verification_spec(
 ) -> tuple[CampaignSpec, list[str]]:
     """The campaign in mode exact at ``[1, *factors]`` under ``<campaign>-verify``; notes."""
     notes: list[str] = []
-    if spec.template not in THERMO_QUANTITIES:
+    template = template_of(spec)
+    if not template.thermo:
         raise VerifyError(
-            spec.template,
-            f"no thermo quantity table for template {spec.template!r} in cgscale.verify; "
-            f"valid: {', '.join(THERMO_QUANTITIES)}",
+            str(template.path / "template.yaml"),
+            "declares no thermo columns (thermo:), so nothing can be compared",
+        )
+    if not template.verify.get("measure") or template.verify["measure"] not in template.measures:
+        raise VerifyError(
+            str(template.path / "template.yaml"),
+            f"verify.measure must name one of its measures: {', '.join(template.measures)}",
         )
     chosen = check_factors(list(factors)) if factors is not None else list(spec.scale_factors)
     others = sorted({h for h in chosen if not is_reference(h)})
@@ -199,14 +201,14 @@ def verification_spec(
 
 def unrenderable(spec: CampaignSpec) -> dict[tuple[str, float], str]:
     """(rule, h) whose decks cannot be rendered (a numerics check), with the reason."""
-    template = load_template(spec.template)
+    template = template_of(spec)
     bad: dict[tuple[str, float], str] = {}
     for plan in expand(spec):
         key = (plan.rule, plan.factor)
         if key in bad:
             continue
         try:
-            _check_numerics(plan, template)
+            check_numerics(plan, template, spec)
         except CgscaleError as exc:
             bad[key] = " ".join(str(exc).split())
     return bad
@@ -230,9 +232,11 @@ class ThermoComparison:
         return column, self.deviations[column]
 
 
-def growth_rows(log: pd.DataFrame) -> pd.DataFrame:
-    """Thermo rows of the growth phase, boundary rows dropped, one per step."""
-    rows = log[(log["phase"] == GROWTH_PHASE) & ~log[BOUNDARY_COLUMN].astype(bool)]
+def growth_rows(
+    log: pd.DataFrame, phase: float = GROWTH_PHASE, phase_column: str = "phase"
+) -> pd.DataFrame:
+    """Thermo rows of the horizon phase, boundary rows dropped, one per step."""
+    rows = log[(log[phase_column] == phase) & ~log[BOUNDARY_COLUMN].astype(bool)]
     return rows.drop_duplicates("Step", keep="last").sort_values("Step").reset_index(drop=True)
 
 
@@ -297,19 +301,25 @@ def column_factors(rule: str, h: float, columns: dict[str, Column]) -> dict[str,
     }
 
 
-def check_columns(log: pd.DataFrame, template: str, path: Path) -> dict[str, Column]:
+def check_columns(
+    log: pd.DataFrame,
+    template: Template,
+    path: Path,
+    parameters: dict[str, float] | None = None,
+) -> dict[str, Column]:
     """The column table of the template; every thermo column of the log must be in it."""
-    columns = THERMO_QUANTITIES[template]
+    columns = thermo_columns(template, parameters)
     unknown = [
         c for c in log.columns if c not in columns and c not in (RUN_COLUMN, BOUNDARY_COLUMN)
     ]
     if unknown:
         raise VerifyError(
             path,
-            f"thermo column(s) {', '.join(unknown)} have no quantity in "
-            f"cgscale.verify.THERMO_QUANTITIES[{template!r}]; declare them there",
+            f"thermo column(s) {', '.join(unknown)} have no entry in the thermo: section of "
+            f"{template.path / 'template.yaml'}; declare them there",
         )
-    missing = [c for c in ("Step", "phase", "Time") if c not in log.columns]
+    phase_column = str(template.curve.get("phase_column", "phase"))
+    missing = [c for c in ("Step", phase_column, "Time") if c not in log.columns]
     if missing:
         raise VerifyError(path, f"thermo output lacks {', '.join(missing)}")
     return columns
@@ -467,9 +477,10 @@ class _Run:
     run_dir: Path
 
 
-def _gradient(run: _Run, window: tuple[float, float], plane: bool) -> float:
+def _gradient(run: _Run, window: tuple[float, float], measure: MeasureDecl) -> float:
     curve = build_curve(run.run_dir)
-    return fit_gradient(curve, window, plane=plane, where=run.run_dir).value
+    spec = MeasureSpec.from_json(measure.name, measure.to_json())
+    return fit_measure(curve, spec, window, where=run.run_dir).value
 
 
 def _compare_pair(
@@ -479,7 +490,7 @@ def _compare_pair(
     seed: int,
     ref: _Run | None,
     twin: _Run | None,
-    measure: dict[str, Any],
+    measure: MeasureDecl,
     horizon: int,
 ) -> PairResult:
     base = {
@@ -489,9 +500,7 @@ def _compare_pair(
         "run_id": twin.run_id if twin else None,
         "reference_run_id": ref.run_id if ref else None,
     }
-    lambda_f = get_rule(rule).factor(
-        str(measure["quantity"]), h, plane=bool(measure.get("plane", False))
-    )
+    lambda_f = get_rule(rule).factor(measure.quantity, h, plane=measure.plane)
     if ref is None or twin is None or ref.status != "done" or twin.status != "done":
         for label, run in (("h = 1 run", ref), (f"h = {h:g} run", twin)):
             if run is None or run.status != "done":
@@ -500,20 +509,24 @@ def _compare_pair(
     try:
         log_1 = read_log(ref.run_dir / LOG_FILE)
         log_h = read_log(twin.run_dir / LOG_FILE)
-        columns = check_columns(log_1, spec.template, ref.run_dir / LOG_FILE)
-        check_columns(log_h, spec.template, twin.run_dir / LOG_FILE)
+        template = template_of(spec)
+        reference = json.loads((ref.run_dir / "statepoint.json").read_text(encoding="utf-8"))
+        parameters = dict(reference["statepoint"]["parameters"])
+        columns = check_columns(log_1, template, ref.run_dir / LOG_FILE, parameters)
+        check_columns(log_h, template, twin.run_dir / LOG_FILE)
+        phase = float(template.verify.get("phase", GROWTH_PHASE))
+        phase_column = str(template.curve.get("phase_column", "phase"))
         comparison = compare_thermo(
-            growth_rows(log_1),
-            growth_rows(log_h),
+            growth_rows(log_1, phase, phase_column),
+            growth_rows(log_h, phase, phase_column),
             column_factors(rule, h, columns),
             columns,
             get_rule(rule).factor("time", h),
             horizon,
         )
-        plane = bool(measure.get("plane", False))
         window = spec.analysis.strain_window
-        g1 = _gradient(ref, window, plane)
-        gh = _gradient(twin, window, plane)
+        g1 = _gradient(ref, window, measure)
+        gh = _gradient(twin, window, measure)
     except VerifyError:
         raise
     except CgscaleError as exc:
@@ -582,10 +595,13 @@ def analyse(
 ) -> VerifyResult:
     """Compare every (rule, h != 1, seed) with its h = 1 run; ``spec`` is the verify spec."""
     skipped = skipped or {}
-    measures = load_template(spec.template).force_measures
-    if MEASURE not in measures:
-        raise VerifyError(spec.template, f"the template declares no force measure {MEASURE!r}")
-    measure = measures[MEASURE]
+    template = template_of(spec)
+    measure_name = str(template.verify.get("measure") or template.primary_measure)
+    if measure_name not in template.measures:
+        raise VerifyError(
+            str(template.path / "template.yaml"), f"declares no measure {measure_name!r}"
+        )
+    measure = template.measures[measure_name]
     pairs: list[PairResult] = []
     summaries: list[FactorSummary] = []
     for rule in spec.rule:
@@ -621,7 +637,7 @@ def analyse(
         factors=tuple(spec.scale_factors),
         tolerance=tolerance,
         thermo_tolerance=thermo_tolerance,
-        measure=MEASURE,
+        measure=measure_name,
         window=tuple(spec.analysis.strain_window),  # type: ignore[arg-type]
         notes=tuple(notes),
         pairs=tuple(pairs),

@@ -7,6 +7,7 @@ from fractions import Fraction
 
 import numpy as np
 import pytest
+import yaml
 
 from cgscale.deck.parameters import base_values
 from cgscale.deck.templates import load_template
@@ -14,8 +15,10 @@ from cgscale.errors import RuleError, TemplateError, UnknownNameError
 from cgscale.scaling import Level, Mode, ParameterDecl, get_rule, rule_names, scale_parameters
 from cgscale.scaling.quantities import catalogue, quantity
 from cgscale.scaling.rules import _load_rule_file
-from cgscale.spec.load import load_campaign
+from cgscale.spec.load import parse_campaign
 from cgscale.units import Dimension
+
+from .conftest import CAMPAIGNS
 
 # Table 1 of the paper: quantity -> (dimension over rho, L, T; exponent of h).
 TABLE_1 = {
@@ -212,25 +215,41 @@ def test_undeclared_parameter_is_an_error() -> None:
         ParameterDecl("x", Level.PARTICLE)  # neither quantity nor unit
 
 
-def _biaxial_parameters(rule: str, h: float, mode: Mode) -> dict[str, float]:
-    spec = load_campaign("campaigns/smoke.yaml")
-    template = load_template("biaxial2d")
-    return scale_parameters(
-        template.declarations, base_values(spec, template), get_rule(rule), h, mode
-    )
+HOOKE = {"contact": "hooke", "normal_stiffness": "1e6 N/m", "youngs_modulus": None}
 
 
-def _dimension_matrix() -> tuple[list[str], np.ndarray]:
+def _campaign(material: dict[str, object] | None = None):
+    """The smoke campaign, with material keys replaced (None removes one)."""
+    raw = yaml.safe_load((CAMPAIGNS / "smoke.yaml").read_text())
+    for key, value in (material or {}).items():
+        if value is None:
+            raw["material"].pop(key, None)
+        else:
+            raw["material"][key] = value
+    return parse_campaign(yaml.safe_dump(raw), CAMPAIGNS / "smoke.yaml")
+
+
+def _biaxial_parameters(
+    rule: str, h: float, mode: Mode, material: dict[str, object] | None = None
+) -> dict[str, float]:
+    spec = _campaign(material)
     template = load_template("biaxial2d")
-    one = _biaxial_parameters("exact", 1.0, Mode.EXACT)
-    names = [n for n in template.declarations if one[n] != 0]  # log of a zero is no group
+    base = base_values(spec, template)
+    decls = {name: template.declarations[name] for name in base}
+    return scale_parameters(decls, base, get_rule(rule), h, mode)
+
+
+def _dimension_matrix(material: dict[str, object] | None = None) -> tuple[list[str], np.ndarray]:
+    template = load_template("biaxial2d")
+    one = _biaxial_parameters("exact", 1.0, Mode.EXACT, material)
+    names = [n for n in one if one[n] != 0]  # log of a zero is no group
     dims = [template.declarations[n].dimension for n in names]
     return names, np.array([[float(d.L), float(d.rho), float(d.T)] for d in dims])
 
 
-def _pi_groups() -> tuple[list[str], np.ndarray]:
+def _pi_groups(material: dict[str, object] | None = None) -> tuple[list[str], np.ndarray]:
     """A basis of the dimensionless groups (Buckingham pi) of the template's parameters."""
-    names, matrix = _dimension_matrix()
+    names, matrix = _dimension_matrix(material)
     _, s, vt = np.linalg.svd(matrix.T)
     rank = int((s > 1e-10).sum())
     return names, vt[rank:]  # rows: exponent vectors with zero dimension
@@ -256,6 +275,38 @@ def test_exact_rule_keeps_every_dimensionless_group(h: float) -> None:
         )
     for group in ("E/sigma", "rate*dt", "r/W", "I"):
         assert scaled[group] == pytest.approx(one[group], rel=1e-13), group
+
+
+@pytest.mark.parametrize("h", [2.0, 3.5430])
+def test_exact_rule_keeps_every_group_of_the_linear_contact_law(h: float) -> None:
+    names, groups = _pi_groups(HOOKE)
+    assert {"normal_stiffness", "normal_damping", "tangential_damping"} <= set(names)
+    assert "youngs_modulus" not in names
+    one = _biaxial_parameters("exact", 1.0, Mode.EXACT, HOOKE)
+    scaled = _biaxial_parameters("exact", h, Mode.EXACT, HOOKE)
+    log_ratio = np.array([math.log(scaled[n] / one[n]) for n in names])
+    assert np.abs(groups @ log_ratio).max() < 1e-12
+
+
+def test_linear_contact_constants_scale_by_the_rule() -> None:
+    """k_n(h) / k_n(1) at h = 2: 2 under exact, 1 under sakai_cgm and spa, 4 under
+    dimensionless; the damping follows each rule's damping_coefficient."""
+    expected = {"exact": 2.0, "sakai_cgm": 1.0, "spa": 1.0, "dimensionless": 4.0}
+    for rule, factor in expected.items():
+        one = _biaxial_parameters(rule, 1.0, Mode.COARSE_GRAIN, HOOKE)
+        two = _biaxial_parameters(rule, 2.0, Mode.COARSE_GRAIN, HOOKE)
+        assert two["normal_stiffness"] / one["normal_stiffness"] == pytest.approx(factor), rule
+        assert two["tangential_stiffness"] / one["tangential_stiffness"] == pytest.approx(factor)
+        damping = get_rule(rule).factor("damping_coefficient", 2.0)
+        assert two["normal_damping"] / one["normal_damping"] == pytest.approx(damping), rule
+    one = _biaxial_parameters("exact", 1.0, Mode.COARSE_GRAIN, HOOKE)
+    # Mindlin's ratio by default, the restitution 0.5 through the damping ratio
+    assert one["tangential_stiffness"] == pytest.approx(1e6 * 2 * 0.7 / 1.7)
+    mass = 2650 * 4 / 3 * math.pi * 0.03**3
+    zeta = -math.log(0.5) / math.sqrt(math.pi**2 + math.log(0.5) ** 2)
+    assert one["normal_damping"] == pytest.approx(2 * zeta * math.sqrt(mass / 2 * 1e6))
+    collision = math.pi * math.sqrt(2650 * 4 / 3 * math.pi * 0.02**3 / 2 / 1e6)
+    assert one["timestep"] == pytest.approx(0.1 * collision)
 
 
 def test_similarity_breaking_rule_changes_groups() -> None:

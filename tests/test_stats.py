@@ -214,9 +214,23 @@ def test_summary_holds_the_same_numbers_and_provenance(reported: Path) -> None:
     assert summary["measure"] == {
         "name": "average_contact_force",
         "quantity": "contact_force",
+        "level": "particle",
         "convention": "3D",
         "factor": {"exact": "h^2"},
     }
+    # every declared measure has its own tables; the primary's equal the top-level ones
+    measures = summary["measures"]
+    assert set(measures) == {
+        "average_contact_force",
+        "average_contact_force_2d",
+        "deviator_stress",
+        "volumetric_strain",
+    }
+    assert measures["average_contact_force"]["errors"] == summary["errors"]
+    assert measures["deviator_stress"]["level"] == "system"
+    assert {t["lambda_F"] for t in measures["deviator_stress"]["table3"]} == {1.0}
+    primary = reported / "results" / "measures" / "average_contact_force"
+    assert (primary / "errors.csv").read_bytes() == (reported / "results" / "errors.csv").read_bytes()
     by_id = {s["run_id"]: s for s in summary["samples"]}
     for row in samples.itertuples(index=False):
         assert by_id[row.run_id]["gradient"] == pytest.approx(row.gradient, rel=1e-11)
@@ -233,7 +247,8 @@ def test_summary_holds_the_same_numbers_and_provenance(reported: Path) -> None:
 
 
 def snapshot(campaign: Path) -> dict[str, bytes]:
-    files = sorted((campaign / "results").iterdir()) + sorted(campaign.glob("runs/*/curve.csv"))
+    files = sorted(p for p in (campaign / "results").rglob("*") if p.is_file())
+    files += sorted(campaign.glob("runs/*/curve.csv"))
     return {str(p.relative_to(campaign)): p.read_bytes() for p in files}
 
 

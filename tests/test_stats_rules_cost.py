@@ -225,7 +225,9 @@ def test_summary_and_figures(reported: Path) -> None:
 
 
 def snapshot(campaign: Path) -> dict[str, bytes]:
-    return {p.name: p.read_bytes() for p in sorted((campaign / "results").iterdir())}
+    results = campaign / "results"
+    files = sorted(p for p in results.rglob("*") if p.is_file())
+    return {str(p.relative_to(results)): p.read_bytes() for p in files}
 
 
 def test_reports_are_byte_identical(two_rules: Path, tmp_path: Path) -> None:

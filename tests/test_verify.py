@@ -18,19 +18,20 @@ from cgscale.errors import SpecError
 from cgscale.scaling.engine import Mode
 from cgscale.spec.load import load_campaign
 from cgscale.verify import (
-    THERMO_QUANTITIES,
     Column,
     PairResult,
     column_factors,
     compare_thermo,
     parse_factors,
     summarise,
+    thermo_columns,
     verification_spec,
 )
 
 from .conftest import CAMPAIGNS, need_liggghts
 
 VERIFY = CAMPAIGNS / "verify.yaml"
+BIAXIAL_COLUMNS = thermo_columns(load_template("biaxial2d"))
 
 
 # ---------------------------------------------------------------- no LIGGGHTS
@@ -63,7 +64,7 @@ def test_thermo_table_covers_the_deck() -> None:
     keywords = style.group(1).replace("&", " ").split()
     names = {"step": "Step", "time": "Time", "atoms": "Atoms"}
     columns = {names.get(k, re.sub(r"^[vc]_", "", k)) for k in keywords}
-    assert columns == set(THERMO_QUANTITIES["biaxial2d"])
+    assert columns == set(BIAXIAL_COLUMNS)
 
 
 def _frame(steps: list[int], dt: float, columns: dict[str, Column]) -> pd.DataFrame:
@@ -76,7 +77,7 @@ def _frame(steps: list[int], dt: float, columns: dict[str, Column]) -> pd.DataFr
 
 
 def test_compare_thermo_exact_twin_and_a_broken_column() -> None:
-    columns = THERMO_QUANTITIES["biaxial2d"]
+    columns = BIAXIAL_COLUMNS
     ref = _frame([0, 10, 20, 30], 1e-4, columns)
     factors = column_factors("exact", 2.0, columns)
     assert factors["fn_mean"] == 4.0 and factors["fn_2d"] == 2.0 and factors["ke"] == 8.0
@@ -98,7 +99,7 @@ def test_compare_thermo_exact_twin_and_a_broken_column() -> None:
 
 
 def test_compare_thermo_matches_by_scaled_time_when_the_steps_differ() -> None:
-    columns = THERMO_QUANTITIES["biaxial2d"]
+    columns = BIAXIAL_COLUMNS
     ref = _frame([0, 10, 20, 30], 1e-4, columns)
     ref["s_top"] = 100.0 + ref["Time"] * 1e4  # linear in time: interpolation is exact
     factors = column_factors("spa", 2.0, columns)
@@ -166,7 +167,7 @@ def test_exact_twin_passes(tmp_path: Path) -> None:
     assert len(pairs) == 6 and all(p["ok"] and p["thermo_match"] == "step" for p in pairs.values())
     for p in pairs.values():
         assert p["thermo_rows"] >= 20  # the whole growth phase (2,200 steps)
-        assert set(p["thermo_deviations"]) == set(THERMO_QUANTITIES["biaxial2d"]) - {"Step"}
+        assert set(p["thermo_deviations"]) == set(BIAXIAL_COLUMNS) - {"Step"}
         assert p["lambda_F"] == p["h"] ** 2
         assert 0 < p["thermo_max_deviation"] < 1e-7
     for seed in range(3):

@@ -1,184 +1,184 @@
-"""h = 1 values of a template's parameters, from campaign keys or derivations.
+"""h = 1 values of a template's parameters, its step plan and its packing, from its declarations.
 
-A declaration's ``from`` is either a dotted campaign key (``material.density``)
-or ``derived.<name>``, one of the functions in :data:`DERIVED`. Derivations use
-only the spec's h = 1 values; the scaling engine then scales their results like
-any other parameter, so a rule's claim about a derived quantity (Sakai's time
-step h^(3/2)) is what the deck gets. Step counts are computed afterwards from the
-*scaled* durations and time step (:func:`step_plan`).
+A parameter's ``from`` is an expression over the campaign keys (``sample.width``,
+``2.0 * sample.radius.max``, a call of a function of the template's ``derive.py``).
+Derivations use only the spec's h = 1 values; the scaling engine then scales their results
+like any other parameter, so a rule's claim about a derived quantity (Sakai's time step
+h^(3/2)) is what the deck gets. Step counts are computed afterwards from the *scaled*
+parameters (:func:`step_plan`), by the template's ``steps`` expressions.
 """
 
 from __future__ import annotations
 
 import math
-from collections.abc import Callable
+from collections.abc import Mapping
+from typing import Any
 
-from cgscale import physics
+from cgscale.deck.expressions import ExpressionError, evaluate, format_message
 from cgscale.deck.templates import Template
 from cgscale.errors import TemplateError
-from cgscale.packing import RadiusDistribution, default_growth_ratio
+from cgscale.packing import RadiusDistribution
 from cgscale.spec.models import CampaignSpec
 
-#: Growth and consolidation durations, and the consolidation check interval, as
-#: multiples of the time a bar wave takes to cross the sample height.
-GROWTH_TRANSITS = 20.0
-CONSOLIDATION_TRANSITS = 200.0
-CHECK_TRANSITS = 2.0
-#: Neighbour skin as a fraction of the smallest radius.
-SKIN_FRACTION = 0.5
-#: Thermo and contact-dump intervals as fractions of the maximum axial strain.
-THERMO_STRAIN_FRACTION = 1 / 100
-DUMP_STRAIN_FRACTION = 1 / 20
+
+def _where(template: Template) -> str:
+    return str(template.path / "template.yaml")
 
 
-def _transit_time(spec: CampaignSpec) -> float:
-    """Time for a bar wave in the particle material to cross the sample height."""
-    return spec.sample.height / physics.wave_speed(
-        spec.material.youngs_modulus, spec.material.density
-    )
+def key_scope(spec: CampaignSpec, template: Template) -> dict[str, Any]:
+    """What ``from`` expressions read: every campaign section by name, and the template's
+    functions."""
+    return {
+        **template.functions,
+        **{name: getattr(spec, name) for name in type(spec).model_fields},
+    }
 
 
-def _timestep(spec: CampaignSpec) -> float:
-    m = spec.material
-    t_r = physics.rayleigh_time(
-        spec.sample.radius.min, m.density, m.youngs_modulus, m.poisson_ratio
-    )
-    return spec.numerics.timestep_fraction * t_r
+def parameter_scope(
+    spec: CampaignSpec, template: Template, params: Mapping[str, float]
+) -> dict[str, Any]:
+    """What expressions over one run's scaled parameters read: the parameters by name,
+    the campaign keys under ``keys`` and the template's functions."""
+    keys = {name: getattr(spec, name) for name in type(spec).model_fields}
+    return {**template.functions, "keys": keys, **params}
 
 
-def _radius_mean(spec: CampaignSpec) -> float:
-    r = spec.sample.radius
-    return r.mean if r.mean is not None else 0.5 * (r.min + r.max)
-
-
-def _radius_std(spec: CampaignSpec) -> float:
-    r = spec.sample.radius
-    if r.distribution == "uniform":
-        return (r.max - r.min) / 12**0.5
-    return r.std if r.std is not None else (r.max - r.min) / 6.0
-
-
-def _servo_velocity(spec: CampaignSpec) -> float:
-    """sigma_c / sqrt(rho E): the particle velocity of an elastic wave carrying the
-    confining stress, the natural speed limit of a stress-controlled wall."""
-    m = spec.material
-    return spec.loading.confining_stress / math.sqrt(m.density * m.youngs_modulus)
-
-
-def _thermo_strain(spec: CampaignSpec) -> float:
-    return spec.output.thermo_strain_interval or (
-        THERMO_STRAIN_FRACTION * spec.loading.max_axial_strain
-    )
-
-
-def _dump_strain(spec: CampaignSpec) -> float:
-    return spec.output.dump_strain_interval or (
-        DUMP_STRAIN_FRACTION * spec.loading.max_axial_strain
-    )
-
-
-DERIVED: dict[str, Callable[[CampaignSpec], float]] = {
-    "timestep": _timestep,
-    "radius_mean": _radius_mean,
-    "radius_std": _radius_std,
-    "thickness": lambda s: 2.0 * s.sample.radius.max,
-    "neighbor_skin": lambda s: SKIN_FRACTION * s.sample.radius.min,
-    "growth_ratio": lambda s: 1.0 / default_growth_ratio(s.sample.porosity),
-    "servo_velocity": _servo_velocity,
-    "growth_duration": lambda s: (
-        s.consolidation.growth_duration or GROWTH_TRANSITS * _transit_time(s)
-    ),
-    "consolidation_max_duration": lambda s: (
-        s.consolidation.max_duration or CONSOLIDATION_TRANSITS * _transit_time(s)
-    ),
-    "check_interval": lambda s: CHECK_TRANSITS * _transit_time(s),
-    "loading_duration": lambda s: s.loading.max_axial_strain / s.loading.axial_strain_rate,
-    "thermo_interval": lambda s: _thermo_strain(s) / s.loading.axial_strain_rate,
-    "dump_interval": lambda s: _dump_strain(s) / s.loading.axial_strain_rate,
-}
-
-
-def _spec_value(spec: CampaignSpec, dotted: str) -> object:
-    value: object = spec
-    for part in dotted.split("."):
-        if not hasattr(value, part):
-            raise KeyError(dotted)
-        value = getattr(value, part)
-    return value
+def active_parameters(spec: CampaignSpec, template: Template) -> list[str]:
+    """Declared parameters whose ``when`` holds for this campaign (all without one)."""
+    scope = key_scope(spec, template)
+    active = []
+    for name in template.declarations:
+        condition = template.conditions.get(name)
+        if condition is not None:
+            try:
+                if not evaluate(condition, scope):
+                    continue
+            except ExpressionError as exc:
+                raise TemplateError(
+                    _where(template), f"parameters.{name}.when: {condition!r}: {exc}"
+                ) from None
+        active.append(name)
+    return active
 
 
 def base_values(spec: CampaignSpec, template: Template) -> dict[str, float]:
-    """Every declared parameter's h = 1 value, in SI."""
+    """Every active declared parameter's h = 1 value, in SI."""
+    scope = key_scope(spec, template)
     values: dict[str, float] = {}
-    for name, source in template.sources.items():
-        if source.startswith("const."):
-            try:
-                values[name] = float(source.removeprefix("const."))
-            except ValueError:
-                raise TemplateError(
-                    template.name, f"parameter {name}: {source!r} is not a number"
-                ) from None
-            continue
-        if source.startswith("derived."):
-            derive = DERIVED.get(source.removeprefix("derived."))
-            if derive is None:
-                raise TemplateError(
-                    template.name,
-                    f"parameter {name}: unknown derivation {source!r}; "
-                    f"valid: {', '.join('derived.' + k for k in DERIVED)}",
-                )
-            values[name] = float(derive(spec))
-            continue
+    for name in active_parameters(spec, template):
+        source = template.sources[name]
         try:
-            value = _spec_value(spec, source)
-        except KeyError:
+            value = evaluate(source, scope)
+        except ExpressionError as exc:
+            raise TemplateError(_where(template), f"parameters.{name}: {source!r}: {exc}") from None
+        if isinstance(value, bool) or not isinstance(value, int | float):
             raise TemplateError(
-                template.name, f"parameter {name}: {source!r} is not a campaign key"
-            ) from None
-        if not isinstance(value, int | float) or isinstance(value, bool):
-            raise TemplateError(template.name, f"parameter {name}: {source!r} is not a number")
+                _where(template),
+                f"parameters.{name}: {source!r} gives {value!r}, not a number",
+            )
+        if not math.isfinite(value):
+            raise TemplateError(_where(template), f"parameters.{name}: {source!r} is {value}")
         values[name] = float(value)
     return values
 
 
-def _ceil(x: float) -> int:
-    """Whole steps covering x; an exact multiple is not rounded up by float noise."""
-    return max(1, math.ceil(x * (1.0 - 1e-12)))
+def _integral(value: Any, entry: str, template: Template) -> int:
+    if isinstance(value, bool) or not isinstance(value, int | float) or not math.isfinite(value):
+        raise TemplateError(_where(template), f"{entry} gives {value!r}, not a step count")
+    if value != int(value):
+        raise TemplateError(_where(template), f"{entry} gives {value!r}, not a whole number")
+    return int(value)
 
 
-def step_plan(p: dict[str, float]) -> dict[str, int]:
-    """Step counts of the biaxial deck from the scaled durations and time step.
-
-    thermo and dump intervals are whole multiples of each other, the loading is a whole
-    number of dump intervals, growth a whole number of chunks of ``adapt_interval`` steps.
-    """
-    dt = p["timestep"]
-    thermo = _ceil(p["thermo_interval"] / dt)
-    dump = _ceil(p["dump_interval"] / (thermo * dt)) * thermo
-    adapt = int(p["adapt_interval"])
-    chunks = int(p["growth_chunks"])
-    growth_chunk = _ceil(p["growth_duration"] / (chunks * adapt * dt)) * adapt
-    check = _ceil(p["check_interval"] / dt)
-    check_max = _ceil(p["consolidation_max_duration"] / (check * dt))
-    loading = _ceil(p["loading_duration"] / (dump * dt)) * dump
-    return {
-        "thermo": thermo,
-        "dump": dump,
-        "growth_chunk": growth_chunk,
-        "growth": growth_chunk * chunks,
-        "check": check,
-        "check_max": check_max,
-        "consolidation_max": check * check_max,
-        "loading": loading,
-    }
+def step_plan(
+    template: Template, params: Mapping[str, float], spec: CampaignSpec | None = None
+) -> dict[str, int]:
+    """Step counts from the scaled parameters by the template's ``steps`` expressions."""
+    scope: dict[str, Any] = (
+        parameter_scope(spec, template, params)
+        if spec is not None
+        else {**template.functions, **params}
+    )
+    steps: dict[str, int] = {}
+    for name, text in template.steps.items():
+        try:
+            value = evaluate(text, scope)
+        except ExpressionError as exc:
+            raise TemplateError(_where(template), f"steps.{name}: {text!r}: {exc}") from None
+        steps[name] = _integral(value, f"steps.{name}", template)
+        scope[name] = steps[name]
+    return steps
 
 
-def radius_distribution(spec: CampaignSpec, p: dict[str, float]) -> RadiusDistribution:
-    """The radius distribution described by parameters ``p`` (h = 1 or scaled)."""
+def run_value(
+    template: Template, key: str, spec: CampaignSpec, params: Mapping[str, float]
+) -> float | None:
+    """The template's ``run.<key>`` expression (time step, inertial number) for one run."""
+    text = template.run.get(key)
+    if text is None:
+        return None
+    try:
+        value = evaluate(text, parameter_scope(spec, template, params))
+    except ExpressionError as exc:
+        raise TemplateError(_where(template), f"run.{key}: {text!r}: {exc}") from None
+    return float(value)
+
+
+def failed_render_check(
+    template: Template, spec: CampaignSpec, params: Mapping[str, float]
+) -> str | None:
+    """The message of the first ``render_checks`` entry that does not hold, else None."""
+    scope = parameter_scope(spec, template, params)
+    for check in template.render_checks:
+        try:
+            ok = evaluate(check.require, scope)
+        except ExpressionError as exc:
+            raise TemplateError(
+                _where(template), f"render_checks: {check.require!r}: {exc}"
+            ) from None
+        if not ok:
+            return " ".join(format_message(check.message, scope).split())
+    return None
+
+
+# ---------------------------------------------------------------- packing
+
+
+def packing_value(
+    template: Template, spec: CampaignSpec, params: Mapping[str, float], key: str
+) -> Any:
+    """The packing's ``key`` for one run: a parameter name or an expression over them."""
+    entry = template.packing.get(key)
+    if entry is None:
+        raise TemplateError(_where(template), f"packing.{key} is missing")
+    try:
+        return evaluate(entry, parameter_scope(spec, template, params))
+    except ExpressionError as exc:
+        raise TemplateError(_where(template), f"packing.{key}: {entry!r}: {exc}") from None
+
+
+def radius_distribution(
+    template: Template, spec: CampaignSpec, params: Mapping[str, float]
+) -> RadiusDistribution:
+    """The radius distribution of the packing described by ``params`` (h = 1 or scaled)."""
+    radius = template.packing.get("radius") or {}
+    scope = parameter_scope(spec, template, params)
+
+    def value(name: str) -> float | None:
+        if name not in radius:
+            return None
+        try:
+            return float(evaluate(radius[name], scope))
+        except ExpressionError as exc:
+            raise TemplateError(_where(template), f"packing.radius.{name}: {exc}") from None
+
+    rmin, rmax = value("min"), value("max")
+    if rmin is None or rmax is None:
+        raise TemplateError(_where(template), "packing.radius needs min and max")
     return RadiusDistribution(
-        kind=spec.sample.radius.distribution,
-        rmin=p["radius_min"],
-        rmax=p["radius_max"],
-        mean=p["radius_mean"],
-        std=p["radius_std"],
+        kind=str(packing_value(template, spec, params, "distribution")),
+        rmin=rmin,
+        rmax=rmax,
+        mean=value("mean"),
+        std=value("std"),
     )

@@ -24,10 +24,16 @@ from typing import Any
 import jinja2
 
 from cgscale import __version__
-from cgscale.deck.parameters import base_values, radius_distribution
-from cgscale.deck.templates import Template, load_template
+from cgscale.deck.parameters import (
+    base_values,
+    failed_render_check,
+    packing_value,
+    parameter_scope,
+    radius_distribution,
+)
+from cgscale.deck.templates import Template
 from cgscale.errors import TemplateError
-from cgscale.expand import RunPlan, expand
+from cgscale.expand import RunPlan, expand, template_of
 from cgscale.fileio import write_text_atomic
 from cgscale.packing import Packing, generate_packing, packing_summary
 from cgscale.scaling.engine import Mode
@@ -72,49 +78,51 @@ def environment(template: Template) -> jinja2.Environment:
     return env
 
 
-def make_packing(spec: CampaignSpec, plan: RunPlan) -> Packing:
-    """The run's packing. In mode exact: the h = 1 packing with every length times lambda_L."""
+def _generate(template: Template, spec: CampaignSpec, p: dict[str, float], seed: int) -> Packing:
+    dims = [float(packing_value(template, spec, p, k)) for k in ("width", "height", "porosity")]
+    return generate_packing(*dims, radius_distribution(template, spec, p), seed)
+
+
+def make_packing(spec: CampaignSpec, plan: RunPlan) -> Packing | None:
+    """The run's packing (None for a template without one). In mode exact: the h = 1
+    packing with every length times lambda_L."""
+    template = template_of(spec)
+    if not template.packing:
+        return None
     if plan.mode == Mode.EXACT.value:
-        base = base_values(spec, load_template(spec.template))
-        one = generate_packing(
-            base["width"],
-            base["height"],
-            base["porosity"],
-            radius_distribution(spec, base),
-            plan.packing_seed,
-        )
+        one = _generate(template, spec, base_values(spec, template), plan.packing_seed)
         return one.scaled(get_rule(plan.rule).factor("length", plan.factor))
-    p = plan.parameters
-    dist = radius_distribution(spec, p)
-    return generate_packing(p["width"], p["height"], p["porosity"], dist, plan.packing_seed)
+    return _generate(template, spec, dict(plan.parameters), plan.packing_seed)
 
 
-def _check_numerics(plan: RunPlan, template: Template) -> None:
-    p = plan.parameters
-    limit = p["neighbor_skin"] / (2.0 * p["timestep"])
-    if p["servo_velocity"] >= limit:
-        raise TemplateError(
-            template.name,
-            f"run {plan.run_id}: servo velocity {p['servo_velocity']:.3g} m/s must stay below "
-            f"skin / (2 dt) = {limit:.3g} m/s (LIGGGHTS refuses it); lower the confining "
-            "stress or the time step",
-        )
+def check_numerics(plan: RunPlan, template: Template, spec: CampaignSpec) -> None:
+    """The template's ``render_checks`` on the run's scaled parameters."""
+    problem = failed_render_check(template, spec, plan.parameters)
+    if problem is not None:
+        raise TemplateError(template.name, f"run {plan.run_id}: {problem}")
 
 
-def render_context(plan: RunPlan, packing: Packing) -> dict[str, Any]:
-    growth = plan.parameters["growth_ratio"]
-    g = packing.growth_ratio
-    if not math.isclose(growth * g, 1.0, rel_tol=1e-9):
-        raise TemplateError(
-            "biaxial2d", f"growth ratio {growth} does not undo the packing's {g} (1/g expected)"
-        )
-    particles = [
-        (float(x), float(y), float(2.0 * r * g))
-        for x, y, r in zip(packing.x, packing.y, packing.r, strict=True)
-    ]
+def render_context(
+    plan: RunPlan, packing: Packing | None, template: Template, spec: CampaignSpec
+) -> dict[str, Any]:
+    particles: list[tuple[float, float, float]] = []
+    if packing is not None:
+        g = packing.growth_ratio
+        if "growth_ratio" in template.packing:
+            growth = float(packing_value(template, spec, plan.parameters, "growth_ratio"))
+            if not math.isclose(growth * g, 1.0, rel_tol=1e-9):
+                raise TemplateError(
+                    template.name,
+                    f"growth ratio {growth} does not undo the packing's {g} (1/g expected)",
+                )
+        particles = [
+            (float(x), float(y), float(2.0 * r * g))
+            for x, y, r in zip(packing.x, packing.y, packing.r, strict=True)
+        ]
     return {
         "p": dict(plan.parameters),
         "steps": dict(plan.steps),
+        "keys": parameter_scope(spec, template, {})["keys"],
         "run": {
             "run_id": plan.run_id,
             "rule": plan.rule,
@@ -154,7 +162,11 @@ def write_atomic(path: Path, text: str) -> None:
 
 
 def statepoint_record(
-    spec: CampaignSpec, plan: RunPlan, template: Template, packing: Packing, inputs: list[str]
+    spec: CampaignSpec,
+    plan: RunPlan,
+    template: Template,
+    packing: Packing | None,
+    inputs: list[str],
 ) -> dict[str, Any]:
     """What ``statepoint.json`` holds: the hashed identity and everything derived from it."""
     return {
@@ -168,14 +180,20 @@ def statepoint_record(
         "statepoint": plan.statepoint,
         **{k: v for k, v in plan.to_json().items() if k != "run_id"},
         "expected_particles": plan.n_particles,
-        "n_particles": packing.n_particles,
+        "n_particles": packing.n_particles if packing is not None else plan.n_particles,
         "quasi_static": plan.quasi_static,
-        "packing": {
+        "packing": None
+        if packing is None
+        else {
             **packing_summary(packing, 0.0),
             "growth_ratio": packing.growth_ratio,
             "width": packing.width,
             "height": packing.height,
         },
+        "template_path": str(template.path),
+        "template_source": template.source,
+        # how the run is analysed, so that its directory needs no template to be reported
+        **template.analysis_record(),
         "force_measures": template.force_measures,
         # defaults for `cgscale run-one`; not part of the run's identity
         "execution": {
@@ -197,10 +215,10 @@ def render_run(spec: CampaignSpec, plan: RunPlan, run_dir: Path) -> Rendered:
     """Render one run into ``run_dir`` (created); a finished run is left untouched."""
     if (run_dir / "DONE.json").exists():
         return Rendered(plan, run_dir, written=False)
-    template = load_template(spec.template)
-    _check_numerics(plan, template)
+    template = template_of(spec)
+    check_numerics(plan, template, spec)
     packing = make_packing(spec, plan)
-    files = render_files(template, render_context(plan, packing))
+    files = render_files(template, render_context(plan, packing, template, spec))
     run_dir.mkdir(parents=True, exist_ok=True)
     for name, text in files.items():
         write_atomic(run_dir / name, text)

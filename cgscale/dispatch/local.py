@@ -74,10 +74,8 @@ class Progress:
 
 
 def expected_cost(run: Rendered) -> float:
-    """Particles x planned steps (growth, the longest consolidation, loading) of a run."""
-    steps = run.plan.steps
-    planned = sum(steps.get(k, 0) for k in ("growth", "consolidation_max", "loading"))
-    return float(run.plan.n_particles) * max(1, planned)
+    """Particles x planned steps (the template's ``run.planned_steps``) of a run."""
+    return float(run.plan.n_particles) * max(1, run.plan.planned_steps)
 
 
 @dataclass(frozen=True)

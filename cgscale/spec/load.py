@@ -14,8 +14,10 @@ from typing import Any
 import yaml
 from pydantic import BaseModel, ValidationError
 
-from cgscale.errors import SpecError
-from cgscale.spec.models import CampaignSpec
+from cgscale.deck.expressions import ExpressionError, evaluate, format_message
+from cgscale.deck.templates import Template, resolve_template, template_names
+from cgscale.errors import CgscaleError, SpecError, TemplateError, UnknownNameError
+from cgscale.spec.models import CampaignSpec, spec_model
 from cgscale.suggest import did_you_mean
 
 Loc = tuple[str | int, ...]
@@ -79,9 +81,9 @@ def _line_map(text: str) -> dict[Loc, int]:
     return lines
 
 
-def _model_fields_at(loc: Loc) -> list[str]:
+def _model_fields_at(loc: Loc, root: type[BaseModel] = CampaignSpec) -> list[str]:
     """The valid keys of the section at ``loc`` (for 'did you mean')."""
-    model: type[BaseModel] = CampaignSpec
+    model: type[BaseModel] = root
     for part in loc:
         if not isinstance(part, str) or part not in model.model_fields:
             return []
@@ -102,12 +104,12 @@ def _clean_message(error: dict[str, Any]) -> str:
     return message
 
 
-def _describe(error: dict[str, Any]) -> tuple[Loc, str]:
+def _describe(error: dict[str, Any], root: type[BaseModel] = CampaignSpec) -> tuple[Loc, str]:
     """Key path and one-sentence problem for one pydantic error."""
     loc: Loc = tuple(p for p in error["loc"] if not (isinstance(p, str) and "[" in p))
     kind = error["type"]
     if kind == "extra_forbidden":
-        valid = _model_fields_at(loc[:-1])
+        valid = _model_fields_at(loc[:-1], root)
         hint = did_you_mean(str(loc[-1]), valid)
         return loc, f"unknown key{hint}; valid keys here: {', '.join(valid)}"
     if kind == "missing":
@@ -123,7 +125,6 @@ def _describe(error: dict[str, Any]) -> tuple[Loc, str]:
 
 def _check_consistency(spec: CampaignSpec) -> tuple[Loc, str] | None:
     """Checks across keys, after each key is valid on its own."""
-    from cgscale.deck.templates import template_names
     from cgscale.scaling.rules import rule_names
 
     for index, h in enumerate(spec.scale_factors):
@@ -151,50 +152,9 @@ def _check_consistency(spec: CampaignSpec) -> tuple[Loc, str] | None:
         if rule in seen_rules:
             return loc, f"duplicate rule {rule!r}"
         seen_rules.add(rule)
-    templates = template_names()
-    if spec.template not in templates:
-        hint = did_you_mean(spec.template, templates)
-        return ("template",), (
-            f"unknown template {spec.template!r}{hint}; valid: {', '.join(templates)}"
-        )
-    radius = spec.sample.radius
-    if radius.min > radius.max:
-        return ("sample", "radius", "min"), (
-            f"min radius {radius.min:g} m is larger than max radius {radius.max:g} m"
-        )
-    if radius.mean is not None and not radius.min <= radius.mean <= radius.max:
-        return ("sample", "radius", "mean"), (
-            f"mean {radius.mean:g} m must lie in [min, max] = [{radius.min:g}, {radius.max:g}] m"
-        )
-    if radius.distribution == "uniform" and (radius.mean is not None or radius.std is not None):
-        key = "mean" if radius.mean is not None else "std"
-        return ("sample", "radius", key), "only a gaussian distribution takes mean and std"
-    if 2 * radius.max > min(spec.sample.width, spec.sample.height):
-        return ("sample", "radius", "max"), (
-            f"a particle of diameter {2 * radius.max:g} m does not fit in the "
-            f"{spec.sample.width:g} m x {spec.sample.height:g} m sample"
-        )
     low, high = spec.analysis.strain_window
-    strain = spec.loading.max_axial_strain
-    if not (0 <= low < high <= strain):
-        return ("analysis", "strain_window"), (
-            f"[{low:g}, {high:g}] must satisfy 0 <= start < end <= "
-            f"loading.max_axial_strain = {strain:g}"
-        )
-    out = spec.output
-    for key, value in (
-        ("thermo_strain_interval", out.thermo_strain_interval),
-        ("dump_strain_interval", out.dump_strain_interval),
-    ):
-        if value is not None and value > strain:
-            return ("output", key), (
-                f"{value:g} must not exceed loading.max_axial_strain = {strain:g}"
-            )
-    thermo = out.thermo_strain_interval or strain / 100
-    if out.dump_strain_interval is not None and out.dump_strain_interval < thermo:
-        return ("output", "dump_strain_interval"), (
-            f"{out.dump_strain_interval:g} is shorter than the thermo interval {thermo:g}"
-        )
+    if not 0 <= low < high:
+        return ("analysis", "strain_window"), (f"[{low:g}, {high:g}] must satisfy 0 <= start < end")
     counts = spec.analysis.sample_counts
     if len(set(counts)) != len(counts):
         return ("analysis", "sample_counts"), f"duplicate sample counts in {counts}"
@@ -231,19 +191,69 @@ def parse_campaign(text: str, path: str | Path = "<string>") -> CampaignSpec:
             path, "", f"expected a mapping of campaign keys, got a YAML {type(raw).__name__}"
         )
     lines = _line_map(text)
+    template = _template_of(raw, path, lines)
+    model = spec_model(template)
     try:
-        spec = CampaignSpec.model_validate(raw)
+        spec = model.model_validate(raw)
     except ValidationError as exc:
         errors = exc.errors()
         # A misspelt key also makes the right one "missing": report the misspelling.
         errors.sort(key=lambda e: e["type"] != "extra_forbidden")
-        loc, problem = _describe(errors[0])
+        loc, problem = _describe(errors[0], model)
         raise _error(path, loc, problem, lines) from None
-    problem_at = _check_consistency(spec)
+    problem_at = _check_consistency(spec) or _template_checks(spec, template)
     if problem_at is not None:
         loc, problem = problem_at
         raise _error(path, loc, problem, lines)
+    spec._template = template
+    spec._base_dir = _base_dir(path)
     return spec
+
+
+def _template_of(raw: dict[str, Any], path: str | Path, lines: dict[Loc, int]) -> Template:
+    """The template the campaign names, found relative to the campaign file's folder."""
+    name = raw.get("template")
+    if "template" not in raw:
+        valid = ", ".join(template_names())
+        raise _error(
+            path, ("template",), f"required key is missing; valid: {valid} or a path", lines
+        )
+    if not isinstance(name, str) or not name.strip():
+        raise _error(path, ("template",), f"expected a template name or path, got {name!r}", lines)
+    try:
+        return resolve_template(name, _base_dir(path))
+    except UnknownNameError as exc:
+        valid = list(exc.valid)
+        hint = did_you_mean(name, valid)
+        problem = f"unknown template {name!r}{hint}; valid: {', '.join(valid)}, or a folder path"
+        raise _error(path, ("template",), problem, lines) from None
+    except CgscaleError as exc:
+        raise _error(path, ("template",), " ".join(str(exc).split()), lines) from None
+
+
+def _base_dir(path: str | Path) -> Path:
+    """Where a relative template path starts: the campaign file's folder."""
+    return Path(path).resolve().parent if str(path) != "<string>" else Path.cwd()
+
+
+def expression_scope(spec: CampaignSpec) -> dict[str, Any]:
+    """Every top-level key of the campaign by name: what template expressions read."""
+    return {name: getattr(spec, name) for name in type(spec).model_fields}
+
+
+def _template_checks(spec: CampaignSpec, template: Template) -> tuple[Loc, str] | None:
+    scope = expression_scope(spec)
+    for check in template.checks:
+        try:
+            ok = evaluate(check.require, scope)
+        except ExpressionError as exc:
+            raise TemplateError(
+                str(template.path / "template.yaml"), f"checks: {check.require!r}: {exc}"
+            ) from None
+        if not ok:
+            loc: Loc = tuple(check.key.split(".")) if check.key else ()
+            return loc, format_message(check.message, scope)
+    return None
 
 
 def _error(path: str | Path, loc: Loc, problem: str, lines: dict[Loc, int]) -> SpecError:

@@ -1,5 +1,11 @@
 """The campaign spec as typed, frozen pydantic models.
 
+:class:`CampaignSpec` holds the keys cgscale itself owns (campaign, template, mode, rule,
+scale factors, seeds, analysis, execution). The sections a template accepts (``sample``,
+``material`` ... for the biaxial test) are declared in its ``template.yaml`` and added
+by :func:`spec_model`, which builds the campaign model of that template, so every key is
+validated the same way, with the same one-line errors.
+
 Every quantity is a float in SI base units once validated. A quantity is given in
 YAML as a string with a unit parsed by pint (``"100 MPa"``) or a bare number
 (taken as SI). Defaults are documented on each field and in the README.
@@ -7,12 +13,24 @@ YAML as a string with a unit parsed by pint (``"100 MPa"``) or a bare number
 
 from __future__ import annotations
 
-from typing import Annotated, Literal
+from typing import TYPE_CHECKING, Annotated, Any, Literal
 
-from pydantic import BaseModel, BeforeValidator, ConfigDict, Field, StrictInt
+from pydantic import (
+    BaseModel,
+    BeforeValidator,
+    ConfigDict,
+    Field,
+    PrivateAttr,
+    StrictBool,
+    StrictInt,
+    create_model,
+)
 
 from cgscale.scaling.engine import Mode
 from cgscale.units import parse_quantity
+
+if TYPE_CHECKING:
+    from cgscale.deck.templates import KeyDecl, SectionDecl, Template
 
 
 def _quantity_parser(unit: str):
@@ -51,71 +69,6 @@ class _Section(BaseModel):
     model_config = ConfigDict(extra="forbid", frozen=True)
 
 
-class RadiusSpec(_Section):
-    """Particle radii at h = 1."""
-
-    distribution: Literal["gaussian", "uniform"] = "gaussian"
-    min: Annotated[Length, Field(gt=0)]
-    max: Annotated[Length, Field(gt=0)]
-    mean: Annotated[Length | None, Field(gt=0)] = None
-    """Gaussian only: mean before truncation; default (min + max) / 2."""
-    std: Annotated[Length | None, Field(gt=0)] = None
-    """Gaussian only: standard deviation before truncation; default (max - min) / 6."""
-
-
-class SampleSpec(_Section):
-    width: Annotated[Length, Field(gt=0)]
-    height: Annotated[Length, Field(gt=0)]
-    porosity: Annotated[Number, Field(gt=0, lt=1)]
-    radius: RadiusSpec
-
-
-class MaterialSpec(_Section):
-    density: Annotated[Density, Field(gt=0)]
-    youngs_modulus: Annotated[Stress, Field(gt=0)]
-    poisson_ratio: Annotated[Number, Field(gt=-1, lt=0.5)]
-    restitution: Annotated[Number, Field(gt=0, le=1)]
-    friction: Annotated[Number, Field(ge=0)]
-    wall_friction: Annotated[Number, Field(ge=0)] = 0.0
-    """Particle-wall friction; 0 (frictionless platens) is the usual choice for a biaxial test."""
-
-
-class LoadingSpec(_Section):
-    confining_stress: Annotated[Stress, Field(gt=0)]
-    axial_strain_rate: Annotated[Rate, Field(gt=0)]
-    max_axial_strain: Annotated[Number, Field(gt=0, lt=1)]
-
-
-class NumericsSpec(_Section):
-    timestep_fraction: Annotated[Number, Field(gt=0, le=1)] = 0.1
-    """Time step as a fraction of the Rayleigh time of the smallest particle."""
-
-
-class ConsolidationSpec(_Section):
-    """Growth and consolidation before loading; durations default to multiples of the
-    time an elastic wave takes to cross the sample height, H / sqrt(E / rho)."""
-
-    growth_duration: Annotated[Time | None, Field(gt=0)] = None
-    """Default: 20 wave transit times."""
-    max_duration: Annotated[Time | None, Field(gt=0)] = None
-    """Default: 200 wave transit times."""
-    stress_tolerance: Annotated[Number, Field(gt=0, lt=1)] = 0.02
-    """Relative deviation of every wall stress from the confining stress."""
-    kinetic_energy_tolerance: Annotated[Number, Field(gt=0, lt=1)] = 0.01
-    """Kinetic energy of the load-bearing particles (>= 2 contacts) over the kinetic energy
-    they would have moving at the loading velocity (strain rate x sample height); 0.01 means
-    an rms velocity below a tenth of the loading velocity."""
-
-
-class OutputSpec(_Section):
-    """Output intervals, in axial strain during loading (and the same time interval before)."""
-
-    thermo_strain_interval: Annotated[Number | None, Field(gt=0)] = None
-    """Default: max_axial_strain / 100."""
-    dump_strain_interval: Annotated[Number | None, Field(gt=0)] = None
-    """Contact-force dump local; default: max_axial_strain / 20."""
-
-
 class AnalysisSpec(_Section):
     strain_window: tuple[Number, Number] = (0.0, 0.005)
     sample_counts: Annotated[list[Annotated[StrictInt, Field(ge=1)]], Field(min_length=1)] = [
@@ -144,11 +97,71 @@ class CampaignSpec(_Section):
     ]
     campaign_seed: Annotated[StrictInt, Field(ge=0)] = 0
     """Root of every derived random seed (packings and LIGGGHTS)."""
-    sample: SampleSpec
-    material: MaterialSpec
-    loading: LoadingSpec
-    numerics: NumericsSpec = NumericsSpec()
-    consolidation: ConsolidationSpec = ConsolidationSpec()
-    output: OutputSpec = OutputSpec()
     analysis: AnalysisSpec = AnalysisSpec()
     execution: ExecutionSpec = ExecutionSpec()
+    _template: Any = PrivateAttr(default=None)
+    _base_dir: Any = PrivateAttr(default=None)
+
+    def template_sections(self) -> dict[str, Any]:
+        """The template's sections of this campaign (everything not owned by cgscale)."""
+        return {
+            name: getattr(self, name)
+            for name in type(self).model_fields
+            if name not in CampaignSpec.model_fields
+        }
+
+
+def _leaf_annotation(key: KeyDecl) -> tuple[Any, Any]:
+    """(annotation, default) of one template key."""
+    bounds = {op: value for op, value in key.bounds.items()}
+    if key.choices:
+        annotation: Any = Literal[tuple(key.choices)]  # type: ignore[valid-type]
+    elif key.unit is not None:
+        annotation = Annotated[float, _quantity_parser(key.unit), Field(**bounds)]
+    elif key.type == "integer":
+        annotation = Annotated[StrictInt, Field(**bounds)]
+    elif key.type == "bool":
+        annotation = StrictBool
+    elif key.type == "string":
+        annotation = str
+    else:  # a pure number without a unit is declared with unit "1"
+        annotation = Annotated[float, _quantity_parser("1"), Field(**bounds)]
+    if key.required:
+        return annotation, ...
+    if key.default is None:
+        return annotation | None, None
+    return annotation, key.default
+
+
+def _section_model(section: SectionDecl, prefix: str) -> type[BaseModel]:
+    from cgscale.deck.templates import SectionDecl as Section
+
+    fields: dict[str, Any] = {}
+    for name, entry in section.keys.items():
+        if isinstance(entry, Section):
+            model = _section_model(entry, f"{prefix}_{name}")
+            fields[name] = (model, ...) if entry.required else (model, model())
+        else:
+            fields[name] = _leaf_annotation(entry)
+    return create_model(prefix, __base__=_Section, __doc__=section.help or None, **fields)
+
+
+_MODELS: dict[tuple[str, str], type[CampaignSpec]] = {}
+
+
+def _spec_model(template: Template) -> type[CampaignSpec]:
+    key = (str(template.path), template.content_hash)
+    if key in _MODELS:
+        return _MODELS[key]
+    fields: dict[str, Any] = {}
+    for name, section in template.keys.items():
+        model = _section_model(section, f"{template.name}_{name}")
+        fields[name] = (model, ...) if section.required else (model, model())
+    model = create_model(f"CampaignSpec_{template.name}", __base__=CampaignSpec, **fields)
+    _MODELS[key] = model
+    return model
+
+
+def spec_model(template: Template | None) -> type[CampaignSpec]:
+    """The campaign model of ``template``: the core keys plus the template's sections."""
+    return CampaignSpec if template is None else _spec_model(template)

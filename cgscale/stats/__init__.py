@@ -11,11 +11,11 @@ from cgscale.stats.campaign import (
 from cgscale.stats.compare import RULES_COLUMNS
 from cgscale.stats.cost import COST_COLUMNS, cost_exponents, cost_ratio
 from cgscale.stats.curve import (
-    CURVE_COLUMNS,
     CURVE_FILE,
     Gradient,
+    MeasureSpec,
     build_curve,
-    fit_gradient,
+    fit_measure,
     least_squares,
     read_curve,
     write_curve,
@@ -25,7 +25,6 @@ from cgscale.stats.report import ReportSummary, build_report
 
 __all__ = [
     "COST_COLUMNS",
-    "CURVE_COLUMNS",
     "CURVE_FILE",
     "ERROR_COLUMNS",
     "RULES_COLUMNS",
@@ -33,6 +32,7 @@ __all__ = [
     "TREND_COLUMNS",
     "Gradient",
     "Measure",
+    "MeasureSpec",
     "ReportSummary",
     "RunEntry",
     "Settings",
@@ -41,7 +41,7 @@ __all__ = [
     "build_report",
     "cost_exponents",
     "cost_ratio",
-    "fit_gradient",
+    "fit_measure",
     "least_squares",
     "read_curve",
     "write_curve",

@@ -5,12 +5,13 @@ with ``statepoint.json`` and, when finished, ``DONE.json`` and its outputs). Not
 consulted, so the results can be rebuilt at any time.
 
 **Theory value** (paper Sec. 4, Eqs. 34-35). For a rule and a scale factor h,
-``G_theory(h) = lambda_F(h) * mean(G at h = 1)``, where the mean is over every finished h = 1
-sample of the same rule and lambda_F is the scaling engine's factor of the force measure's
-quantity (``contact_force``) in its convention: 3D (``average_contact_force``, h^2 under
-``exact``, Eq. 34) or per unit thickness (``average_contact_force_2d``, h, Eq. 35, the
-paper's PFC2D numbers). Both conventions give the same relative errors in this deck, since
-the per-thickness force is the 3D force over t = 2 r_max, itself scaled by h.
+``G_theory(h) = lambda(h) * mean(G at h = 1)``, where the mean is over every finished h = 1
+sample of the same rule and lambda is the scaling engine's factor of the measure's quantity
+(declared by the template with its level and convention). A particle-level measure (a
+contact force: h^2 under ``exact`` in 3D, Eq. 34, h per unit thickness, Eq. 35) scales with
+the rule's factor; a system-level measure (a stress, a strain of the sample: what coarse
+graining must preserve) has factor 1 in mode ``coarse_grain`` and the rule's factor in mode
+``exact``.
 
 **Relative error** (Eq. 36). Eq. 36 writes ``err = |G_theory - G_average| / G_theory`` with
 G_average the mean of n samples (Table 3). Figures 5 and 6 plot "the average of the relative
@@ -44,16 +45,16 @@ import pandas as pd
 from cgscale.errors import CgscaleError
 from cgscale.fileio import read_json_object
 from cgscale.scaling.rules import get_rule
-from cgscale.stats.curve import STATEPOINT_FILE, build_curve, fit_gradient, write_curve
+from cgscale.stats.curve import (
+    STATEPOINT_FILE,
+    MeasureSpec,
+    build_curve,
+    fit_measure,
+    write_curve,
+)
 from cgscale.stats.errors import StatsError
 
 CAMPAIGN_FILE = "campaign.json"
-DEFAULT_MEASURE = "average_contact_force"
-#: The force measures of the biaxial deck, used when a statepoint does not list them.
-DEFAULT_MEASURES = {
-    "average_contact_force": {"quantity": "contact_force", "plane": False},
-    "average_contact_force_2d": {"quantity": "contact_force", "plane": True},
-}
 BOOTSTRAP_RESAMPLES = 10_000
 BOOTSTRAP_SEED = 20_240_613
 CONFIDENCE = 0.95
@@ -110,17 +111,42 @@ TREND_COLUMNS = (
 
 @dataclass(frozen=True)
 class Measure:
-    """The force measure the gradients are taken of, and its scaling quantity."""
+    """A measure of the runs (a template's ``measures:`` entry) and its scaling quantity."""
 
     name: str
     quantity: str
-    plane: bool
+    plane: bool = False
+    level: str = "particle"
+    mode: str = "coarse_grain"
+    spec: MeasureSpec | None = None
+    unit: str = ""
+    doc: str = ""
+
+    @classmethod
+    def from_json(cls, name: str, data: dict[str, Any], mode: str) -> Measure:
+        return cls(
+            name=name,
+            quantity=str(data["quantity"]),
+            plane=bool(data.get("plane", False)),
+            level=str(data.get("level", "particle")),
+            mode=mode,
+            spec=MeasureSpec.from_json(name, data),
+            unit=str(data.get("unit", "")),
+            doc=str(data.get("doc", "")),
+        )
 
     @property
     def convention(self) -> str:
         return "2D" if self.plane else "3D"
 
+    @property
+    def kept(self) -> bool:
+        """A system-level measure in mode coarse_grain: coarse graining must keep it."""
+        return self.level == "system" and self.mode == "coarse_grain"
+
     def exponent(self, rule: str) -> Fraction:
+        if self.kept:
+            return Fraction(0)
         return get_rule(rule).exponent(self.quantity, plane=self.plane)
 
     def factor_text(self, rule: str) -> str:
@@ -128,10 +154,15 @@ class Measure:
         return "1" if e == 0 else ("h" if e == 1 else f"h^{e}")
 
     def factor(self, rule: str, h: float) -> float:
+        if self.kept:
+            return 1.0
         return get_rule(rule).factor(self.quantity, h, plane=self.plane)
 
     def describe(self, rule: str) -> str:
-        return f"{self.name}, {self.quantity}, {self.convention}, {self.factor_text(rule)}"
+        return (
+            f"{self.name}, {self.quantity}, {self.convention}, {self.factor_text(rule)} "
+            f"({self.level} level)"
+        )
 
 
 @dataclass(frozen=True)
@@ -171,7 +202,8 @@ class Settings:
     rules: tuple[str, ...]
     scale_factors: tuple[float, ...]
     measure: Measure
-    series: str = "dump"
+    series: str | None = None
+    """A series of the measure to use alone; None: its first, with fallbacks."""
 
 
 def is_reference(h: float) -> bool:
@@ -201,10 +233,14 @@ def settings_from(
     measure: str | None = None,
     window: tuple[float, float] | None = None,
     sample_counts: tuple[int, ...] | None = None,
-    series: str = "dump",
+    series: str | None = None,
     measures: dict[str, Any] | None = None,
 ) -> Settings:
-    """The analysis settings: the caller's, else the campaign spec's."""
+    """The analysis settings: the caller's, else the campaign spec's.
+
+    ``measures`` is the template's catalogue (name -> declaration, as in statepoint.json);
+    ``measure`` picks one (default: the first).
+    """
     spec = index["spec"]
     analysis = spec.get("analysis") or {}
     where = "campaign.json: spec.analysis"
@@ -219,19 +255,25 @@ def settings_from(
         raise StatsError(where, f"sample_counts must be integers >= 1: {counts}")
     rules = spec.get("rule") or []
     rules = (rules,) if isinstance(rules, str) else tuple(rules)
-    catalogue = measures or DEFAULT_MEASURES
-    name = measure or DEFAULT_MEASURE
+    catalogue = measures or {}
+    if not catalogue:
+        raise StatsError(where, "the runs declare no measures (the template's measures:)")
+    name = measure or next(iter(catalogue))
     if name not in catalogue:
+        raise StatsError("--measure", f"unknown measure {name!r}; valid: {', '.join(catalogue)}")
+    mode = str(spec.get("mode") or "coarse_grain")
+    chosen = Measure.from_json(name, dict(catalogue[name]), mode)
+    if series is not None and chosen.spec is not None and series not in chosen.spec.series:
         raise StatsError(
-            "--measure", f"unknown force measure {name!r}; valid: {', '.join(sorted(catalogue))}"
+            "--series",
+            f"measure {name} has no series {series!r}; valid: {', '.join(chosen.spec.series)}",
         )
-    decl = catalogue[name]
     return Settings(
         window=(win[0], win[1]),
         sample_counts=tuple(sorted(set(counts))),
         rules=tuple(rules),
         scale_factors=tuple(sorted(float(h) for h in spec.get("scale_factors") or ())),
-        measure=Measure(name, str(decl["quantity"]), bool(decl.get("plane", False))),
+        measure=chosen,
         series=series,
     )
 
@@ -288,7 +330,12 @@ def discover_runs(campaign_dir: Path, index: dict[str, Any]) -> tuple[list[RunEn
 
 
 def analyse_runs(
-    campaign_dir: Path, entries: list[RunEntry], settings: Settings, *, write: bool = True
+    campaign_dir: Path,
+    entries: list[RunEntry],
+    settings: Settings,
+    *,
+    write: bool = True,
+    curves_cache: dict[str, pd.DataFrame] | None = None,
 ) -> tuple[pd.DataFrame, dict[str, pd.DataFrame], list[RunEntry]]:
     """Curves and gradients of the done runs: ``(samples, curves by run id, entries)``.
 
@@ -304,16 +351,16 @@ def analyse_runs(
             continue
         run_dir = campaign_dir / "runs" / entry.run_id
         try:
-            curve = build_curve(run_dir)
-            g = fit_gradient(
-                curve,
-                settings.window,
-                plane=settings.measure.plane,
-                series=settings.series,
-                where=run_dir,
-            )
-            gt = fit_gradient(
-                curve, settings.window, plane=settings.measure.plane, series="thermo", where=run_dir
+            curve = curves_cache.get(entry.run_id) if curves_cache is not None else None
+            if curve is None:
+                curve = build_curve(run_dir)
+            measure = settings.measure.spec
+            assert measure is not None
+            g = fit_measure(curve, measure, settings.window, series=settings.series, where=run_dir)
+            gt = (
+                fit_measure(curve, measure, settings.window, series="thermo", where=run_dir).value
+                if "thermo" in measure.series
+                else math.nan
             )
         except CgscaleError as exc:
             reason = " ".join(str(exc).split())
@@ -334,7 +381,7 @@ def analyse_runs(
                 "r2": g.r2,
                 "n_points": g.n_points,
                 "series": g.series,
-                "gradient_thermo": gt.value,
+                "gradient_thermo": gt,
                 "rel_error": math.nan,
                 "n_particles": entry.n_particles,
                 "wall_s": entry.wall_s,

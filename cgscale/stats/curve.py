@@ -1,34 +1,29 @@
-"""One run's loading curve (``curve.csv``) and the gradient of its average contact force.
+"""One run's loading curve (``curve.csv``) and its measures (gradient, value, mean).
 
-The curve of a run is built from its parsed outputs only:
+The curve of a run is built from its parsed outputs only, as the template's ``curve:``
+declaration (copied into the run's ``statepoint.json``) says:
 
-- the thermo rows of the loading phase (``phase == 3``, from the ``loading_start`` step to
-  ``loading_start + n_load``), the ``boundary`` row dropped (LIGGGHTS doubles the wall forces
-  on it): axial strain, the four wall stresses, the number of contacts and the deck's mean
-  normal contact force ``fn_mean`` (3D) and ``fn_2d`` (per unit thickness). The deck's mean
-  is weighted by the centre distance (it is sum(f d) / sum(d) from per-atom stresses), within
-  about 0.5 % of the arithmetic mean;
-- the contact dump (``contacts.dump``, every dump interval from the ``loading_start`` step):
-  the exact arithmetic mean of |f_n| over the contacts of each frame (``fn_mean_exact``,
-  ``fn_2d_exact`` = over the thickness t) and their number. The strain of a dump frame is the
-  thermo strain at the same step (interpolated in the step if the steps do not coincide); the
-  boundary row's strain is used for this, since only its wall *forces* are wrong.
+- the thermo rows of the loading phase (``phase_column == phase``, from the step of the
+  ``start.marker`` marker for its ``start.steps`` steps), the ``boundary`` row dropped
+  (LIGGGHTS doubles the wall forces on it), with the thermo columns renamed as in
+  ``columns``;
+- optionally a dump local (``dump.file``, every frame between the same steps): per frame
+  the arithmetic mean of the norm of the per-entry vector ``dump.vector`` (``mean_norm``)
+  and the number of entries (``count``). The x value of a dump frame (the strain) is the
+  thermo value at the same step (interpolated in the step if the steps do not coincide);
+  the boundary row's x is used for this, since only its wall *forces* are wrong;
+- ``derived`` columns, expressions over the curve's columns and the run's parameters.
 
-**Which series the gradient uses.** The paper's measure is the average contact force, i.e.
-the arithmetic mean of the normal force magnitudes. The gradient is therefore fitted to the
-exact dump series (``series = "dump"``). The thermo series has about five times as many
-points, but its centre-distance weighting makes it a different estimator whose offset from
-the arithmetic mean depends on the packing: 0.1-1.1 % in the smoke and tiny runs, of either
-sign from sample to sample, and drifting along the curve (which moves the slope by a few
-tenths of a percent). That is a random, sample-dependent error of the order of the 2-3 %
-effect being measured. The thermo gradient is still reported beside it as a cross-check
-(``gradient_thermo``), and it is used instead when the strain window holds fewer than
-:data:`MIN_POINTS` dump frames (a coarse ``output.dump_strain_interval``); the ``series``
-column says which one was used.
+For the biaxial templates this gives the exact arithmetic mean of |f_n| from the contact
+dump beside the deck's centre-distance weighted thermo mean; a measure's ``series`` says
+which column is its estimator (the first) and which are cross-checks and fallbacks (used
+when the first has fewer than :data:`MIN_POINTS` points in the window). The ``series``
+column of ``samples.csv`` says which one was used.
 """
 
 from __future__ import annotations
 
+import json
 import math
 from dataclasses import dataclass
 from pathlib import Path
@@ -37,6 +32,8 @@ from typing import Any
 import numpy as np
 import pandas as pd
 
+from cgscale.deck.expressions import ExpressionError, evaluate
+from cgscale.errors import CgscaleError
 from cgscale.fileio import write_text_atomic
 from cgscale.parse import read_log
 from cgscale.parse.dump import read_dump_local
@@ -46,40 +43,8 @@ from cgscale.stats.errors import StatsError
 CURVE_FILE = "curve.csv"
 LOG_FILE = "log.liggghts"
 SCREEN_FILE = "screen.txt"
-DUMP_FILE = "contacts.dump"
 STATEPOINT_FILE = "statepoint.json"
 
-#: The loading phase's value of the deck's ``phase`` thermo column.
-LOADING_PHASE = 3
-#: The normal force components in the contact dump (``compute pair/gran/local id
-#: force_normal delta``: c_pgl[1..3] are the ids and the periodic flag).
-FORCE_COLUMNS = ("c_pgl[4]", "c_pgl[5]", "c_pgl[6]")
-#: Thermo columns copied into the curve, and their names there.
-THERMO_COLUMNS = {
-    "eps": "strain",
-    "fn_mean": "fn_mean",
-    "fn_2d": "fn_2d",
-    "s_left": "s_left",
-    "s_right": "s_right",
-    "s_top": "s_top",
-    "s_bot": "s_bot",
-    "nc": "n_contacts",
-}
-#: Every column of ``curve.csv``, in order.
-CURVE_COLUMNS = (
-    "step",
-    "strain",
-    "fn_mean",
-    "fn_2d",
-    "s_left",
-    "s_right",
-    "s_top",
-    "s_bot",
-    "n_contacts",
-    "fn_mean_exact",
-    "fn_2d_exact",
-    "n_contacts_exact",
-)
 #: Fewest points a gradient is fitted to.
 MIN_POINTS = 3
 #: Strains within this of a window bound count as inside (the first frame's strain is
@@ -94,14 +59,14 @@ class Gradient:
     """Least-squares slope of a force series against axial strain over a strain window."""
 
     value: float
-    """The slope, in newtons (or N/m per unit thickness) per unit strain."""
+    """The slope (the measure's unit per unit of x), or the value or mean."""
     stderr: float
     """Its standard error, sqrt(s^2 / Sxx) with s^2 the residual variance (n - 2 dof)."""
     r2: float
     intercept: float
     n_points: int
     series: str
-    """``"dump"`` (exact arithmetic mean) or ``"thermo"`` (the deck's weighted mean)."""
+    """The name of the measure's series it was obtained from (``dump``, ``thermo`` ...)."""
 
 
 def least_squares(x: np.ndarray, y: np.ndarray) -> tuple[float, float, float, float]:
@@ -125,136 +90,252 @@ def least_squares(x: np.ndarray, y: np.ndarray) -> tuple[float, float, float, fl
     return slope, intercept, se, r2
 
 
-def force_columns(plane: bool) -> tuple[str, str]:
-    """The curve's (exact dump, thermo) columns of a force measure: 3D or per thickness."""
-    return ("fn_2d_exact", "fn_2d") if plane else ("fn_mean_exact", "fn_mean")
+@dataclass(frozen=True)
+class MeasureSpec:
+    """How one measure is obtained from a curve (a template's ``measures:`` entry)."""
+
+    name: str
+    method: str
+    x: str
+    series: dict[str, str]
+    window: tuple[float, float] | None = None
+    at: float | None = None
+
+    @classmethod
+    def from_json(cls, name: str, data: dict[str, Any]) -> MeasureSpec:
+        window = data.get("window")
+        return cls(
+            name=name,
+            method=str(data.get("method", "gradient")),
+            x=str(data.get("x", "strain")),
+            series={str(k): str(v) for k, v in dict(data.get("series") or {}).items()},
+            window=(float(window[0]), float(window[1])) if window else None,
+            at=None if data.get("at") is None else float(data["at"]),
+        )
 
 
-def fit_gradient(
+def _obtain(method: str, x: np.ndarray, y: np.ndarray, at: float | None) -> Gradient | None:
+    if method == "gradient":
+        slope, intercept, se, r2 = least_squares(x, y)
+        return Gradient(slope, se, r2, intercept, len(x), "") if math.isfinite(slope) else None
+    if method == "mean":
+        n = len(y)
+        se = float(np.std(y, ddof=1) / math.sqrt(n)) if n > 1 else math.nan
+        return Gradient(float(np.mean(y)), se, math.nan, math.nan, n, "")
+    order = np.argsort(x, kind="stable")
+    assert at is not None
+    if not x.size or at < x.min() or at > x.max():
+        return None
+    return Gradient(
+        float(np.interp(at, x[order], y[order])), math.nan, math.nan, math.nan, len(x), ""
+    )
+
+
+def fit_measure(
     curve: pd.DataFrame,
+    measure: MeasureSpec,
     window: tuple[float, float],
     *,
-    plane: bool = False,
-    series: str = "dump",
+    series: str | None = None,
     where: str | Path = "curve",
 ) -> Gradient:
-    """The gradient of the average contact force vs axial strain over ``window``.
+    """The measure of one curve: the gradient of a series against x over the window (least
+    squares), its value at x = ``at``, or its mean over the window.
 
-    ``series="dump"`` fits the exact arithmetic mean (falling back to the thermo series when
-    the window holds fewer than :data:`MIN_POINTS` dump frames); ``series="thermo"`` fits
-    the deck's weighted mean. ``plane`` selects the force per unit thickness.
+    ``series=None`` uses the measure's first series, falling back to the next ones when it
+    has fewer than :data:`MIN_POINTS` points in the window; a named series is used alone.
+    The measure's own window, where it declares one, wins over ``window``.
 
     Raises
     ------
     StatsError
-        Neither series has :data:`MIN_POINTS` points in the window.
+        No series has enough points, or the curve lacks the columns.
     """
-    if series not in ("dump", "thermo"):
-        raise StatsError(where, f"unknown force series {series!r}; valid: dump, thermo")
-    exact, thermo = force_columns(plane)
-    lo, hi = window
-    inside = (curve["strain"] >= lo - WINDOW_TOLERANCE) & (curve["strain"] <= hi + WINDOW_TOLERANCE)
-    order = [(exact, "dump"), (thermo, "thermo")] if series == "dump" else [(thermo, "thermo")]
-    for column, name in order:
-        rows = curve.loc[inside & curve[column].notna() & curve["strain"].notna()]
-        if len(rows) >= MIN_POINTS:
-            slope, intercept, se, r2 = least_squares(
-                rows["strain"].to_numpy(), rows[column].to_numpy()
+    if series is not None and series not in measure.series:
+        raise StatsError(
+            where,
+            f"measure {measure.name} has no series {series!r}; valid: {', '.join(measure.series)}",
+        )
+    lo, hi = measure.window or window
+    if measure.x not in curve.columns:
+        raise StatsError(where, f"the curve has no column {measure.x!r} (x of {measure.name})")
+    xs = curve[measure.x]
+    inside = (xs >= lo - WINDOW_TOLERANCE) & (xs <= hi + WINDOW_TOLERANCE)
+    if measure.method == "value":
+        inside = xs.notna()
+    names = [series] if series is not None else list(measure.series)
+    minimum = 2 if measure.method == "value" else MIN_POINTS
+    for name in names:
+        column = measure.series[name]
+        if column not in curve.columns:
+            raise StatsError(where, f"the curve has no column {column!r} ({measure.name})")
+        rows = curve.loc[inside & curve[column].notna() & xs.notna()]
+        if len(rows) >= minimum:
+            result = _obtain(
+                measure.method,
+                rows[measure.x].to_numpy(np.float64),
+                rows[column].to_numpy(np.float64),
+                measure.at,
             )
-            if math.isfinite(slope):
-                return Gradient(slope, se, r2, intercept, len(rows), name)
+            if result is not None:
+                return Gradient(
+                    result.value,
+                    result.stderr,
+                    result.r2,
+                    result.intercept,
+                    result.n_points,
+                    name,
+                )
+    what = (
+        f"at {measure.x} = {measure.at:g}"
+        if measure.method == "value"
+        else (f"in the window [{lo:g}, {hi:g}] of {measure.x}")
+    )
     raise StatsError(
         where,
-        f"fewer than {MIN_POINTS} points of the average contact force in the strain window "
-        f"[{lo:g}, {hi:g}]; widen analysis.strain_window or lower output.dump_strain_interval",
+        f"fewer than {minimum} points of "
+        f"{measure.name} {what}; widen analysis.strain_window or output more often",
     )
 
 
-def _loading_marker(run_dir: Path) -> tuple[int, int]:
+def _read_statepoint(run_dir: Path) -> dict[str, Any]:
+    path = run_dir / STATEPOINT_FILE
+    try:
+        record = json.loads(path.read_text(encoding="utf-8"))
+    except FileNotFoundError:
+        raise StatsError(path, "missing: not a rendered run directory") from None
+    except (OSError, ValueError) as exc:
+        raise StatsError(path, f"unreadable JSON ({exc})") from None
+    if not isinstance(record, dict):
+        raise StatsError(path, "expected a JSON object")
+    return record
+
+
+def analysis_declarations(run_dir: Path, record: dict[str, Any] | None = None) -> dict[str, Any]:
+    """The run's ``curve``, ``measures``, ``thermo`` and ``verify`` declarations.
+
+    Written into ``statepoint.json`` at render time; a run rendered before they were is
+    analysed with the declarations of the built-in template of the same name.
+    """
+    record = record if record is not None else _read_statepoint(run_dir)
+    if isinstance(record.get("curve"), dict) and record["curve"]:
+        return {k: record.get(k) or {} for k in ("curve", "measures", "thermo", "verify")}
+    from cgscale.deck.templates import resolve_template
+
+    name = str((record.get("statepoint") or {}).get("template", ""))
+    try:
+        template = resolve_template(name) if name else None
+    except CgscaleError:
+        template = None
+    if template is None or not template.curve:
+        raise StatsError(
+            run_dir / STATEPOINT_FILE,
+            f"no curve declaration, and no template {name!r} to take one from; re-render the run",
+        )
+    return template.analysis_record()
+
+
+def _loading_marker(run_dir: Path, start: dict[str, Any]) -> tuple[int, int]:
+    event = str(start.get("marker", ""))
+    step_key, steps_key = str(start.get("step", "step")), str(start.get("steps", ""))
     for name in (LOG_FILE, SCREEN_FILE):
         path = run_dir / name
         if not path.is_file():
             continue
         for marker in iter_markers(path):
-            if marker.event == "loading_start":
+            if marker.event == event:
                 try:
-                    return int(marker.fields["step"]), int(marker.fields["n_load"])
+                    return int(marker.fields[step_key]), int(marker.fields[steps_key])
                 except (KeyError, ValueError):
                     raise StatsError(
-                        path, f"line {marker.line}: malformed loading_start marker"
+                        path, f"line {marker.line}: malformed {event} marker"
                     ) from None
-    raise StatsError(run_dir, "no 'CGSCALE loading_start' marker: the loading never started")
-
-
-def _thickness(run_dir: Path) -> float:
-    import json
-
-    path = run_dir / STATEPOINT_FILE
-    try:
-        record: dict[str, Any] = json.loads(path.read_text(encoding="utf-8"))
-        t = float(record["statepoint"]["parameters"]["thickness"])
-    except FileNotFoundError:
-        raise StatsError(path, "missing: not a rendered run directory") from None
-    except (OSError, ValueError, KeyError, TypeError) as exc:
-        raise StatsError(path, f"no statepoint.parameters.thickness ({exc})") from None
-    if not t > 0:
-        raise StatsError(path, f"statepoint.parameters.thickness must be > 0, got {t}")
-    return t
+    raise StatsError(run_dir, f"no 'CGSCALE {event}' marker: that phase never started")
 
 
 def build_curve(run_dir: str | Path) -> pd.DataFrame:
-    """The loading curve of one finished run (the columns of :data:`CURVE_COLUMNS`).
+    """The loading curve of one finished run, as its template's ``curve:`` declares.
 
     One row per step that has a thermo row or a dump frame, sorted by step; the thermo
     columns are NaN at a dump-only step (the loading start, whose thermo row is the dropped
-    boundary row) and the ``*_exact`` columns are NaN where there is no dump frame.
+    boundary row) and the dump columns are NaN where there is no dump frame.
     """
     run_dir = Path(run_dir)
-    start, n_load = _loading_marker(run_dir)
+    record = _read_statepoint(run_dir)
+    decl = analysis_declarations(run_dir, record)["curve"]
+    params = dict((record.get("statepoint") or {}).get("parameters") or {})
+    start, n_load = _loading_marker(run_dir, dict(decl.get("start") or {}))
     end = start + n_load
-    thickness = _thickness(run_dir)
+    columns = {str(k): str(v) for k, v in dict(decl.get("columns") or {}).items()}
+    x_name = str(decl.get("x", "strain"))
+    phase_column = str(decl.get("phase_column", "phase"))
     log = read_log(run_dir / LOG_FILE)
-    missing = [c for c in ("Step", "phase", *THERMO_COLUMNS) if c not in log.columns]
+    missing = [c for c in ("Step", phase_column, *columns.values()) if c not in log.columns]
     if missing:
         raise StatsError(run_dir / LOG_FILE, f"thermo output lacks {', '.join(missing)}")
-    loading = log[(log["phase"] == LOADING_PHASE) & log["Step"].between(start, end)]
+    loading = log[(log[phase_column] == decl.get("phase")) & log["Step"].between(start, end)]
     loading = loading.sort_values("Step", kind="stable").drop_duplicates("Step", keep="last")
+    x_source = columns.get(x_name)
     strain_steps = loading["Step"].to_numpy(dtype=np.float64)
-    strain_values = loading["eps"].to_numpy(dtype=np.float64)
+    strain_values = loading[x_source].to_numpy(dtype=np.float64) if x_source is not None else None
     rows = loading[~loading[BOUNDARY_COLUMN].astype(bool)]
-    thermo = pd.DataFrame({"step": rows["Step"].to_numpy(dtype=np.int64)})
-    for source, name in THERMO_COLUMNS.items():
-        thermo[name] = rows[source].to_numpy(dtype=np.float64)
+    curve = pd.DataFrame({"step": rows["Step"].to_numpy(dtype=np.int64)})
+    for name, source in columns.items():
+        curve[name] = rows[source].to_numpy(dtype=np.float64)
 
+    dump_decl = decl.get("dump")
+    if dump_decl:
+        curve = curve.merge(
+            _dump_series(run_dir, dict(dump_decl), start, end), on="step", how="outer", sort=True
+        )
+    if strain_values is not None and strain_steps.size:
+        interpolated = np.interp(curve["step"].to_numpy(np.float64), strain_steps, strain_values)
+        curve[x_name] = curve[x_name].where(curve[x_name].notna(), interpolated)
+    scope = {**params, **{c: curve[c] for c in curve.columns}}
+    for name, text in dict(decl.get("derived") or {}).items():
+        try:
+            curve[str(name)] = evaluate(str(text), scope)
+        except ExpressionError as exc:
+            raise StatsError(run_dir / STATEPOINT_FILE, f"curve.derived.{name}: {exc}") from None
+        scope[str(name)] = curve[str(name)]
+    if dump_decl and dump_decl.get("count"):
+        count = str(dump_decl["count"])
+        curve[count] = curve[count].astype("Int64")
+    order = [str(c) for c in decl.get("order") or ()] or list(curve.columns)
+    absent = [c for c in order if c not in curve.columns]
+    if absent:
+        raise StatsError(run_dir / STATEPOINT_FILE, f"curve.order names unknown columns {absent}")
+    order += [c for c in curve.columns if c not in order]
+    return curve[order].reset_index(drop=True)
+
+
+def _dump_series(run_dir: Path, decl: dict[str, Any], start: int, end: int) -> pd.DataFrame:
+    """Per dump frame between ``start`` and ``end``: the mean norm of the vector, the count."""
+    file = run_dir / str(decl.get("file", ""))
+    vector = [str(c) for c in decl.get("vector") or ()]
+    mean_name = str(decl.get("mean_norm", "mean_norm"))
+    count_name = str(decl.get("count", "count"))
     steps: list[int] = []
     means: list[float] = []
     counts: list[int] = []
-    for timestep, frame in read_dump_local(run_dir / DUMP_FILE):
+    for timestep, frame in read_dump_local(file):
         if not start <= timestep <= end:
             continue
-        absent = [c for c in FORCE_COLUMNS if c not in frame.columns]
+        absent = [c for c in vector if c not in frame.columns]
         if absent:
-            raise StatsError(run_dir / DUMP_FILE, f"the dump has no column {absent[0]}")
-        forces = frame[list(FORCE_COLUMNS)].to_numpy(dtype=np.float64)
-        magnitude = np.sqrt((forces * forces).sum(axis=1))
+            raise StatsError(file, f"the dump has no column {absent[0]}")
+        values = frame[vector].to_numpy(dtype=np.float64)
+        magnitude = np.sqrt((values * values).sum(axis=1))
         steps.append(timestep)
         means.append(float(magnitude.mean()) if magnitude.size else math.nan)
         counts.append(int(magnitude.size))
-    dump = pd.DataFrame(
+    return pd.DataFrame(
         {
             "step": np.asarray(steps, dtype=np.int64),
-            "fn_mean_exact": np.asarray(means, dtype=np.float64),
-            "n_contacts_exact": np.asarray(counts, dtype=np.int64),
+            mean_name: np.asarray(means, dtype=np.float64),
+            count_name: np.asarray(counts, dtype=np.int64),
         }
     ).drop_duplicates("step", keep="last")
-    dump["fn_2d_exact"] = dump["fn_mean_exact"] / thickness
-
-    curve = thermo.merge(dump, on="step", how="outer", sort=True)
-    if strain_steps.size:
-        interpolated = np.interp(curve["step"].to_numpy(np.float64), strain_steps, strain_values)
-        curve["strain"] = curve["strain"].where(curve["strain"].notna(), interpolated)
-    curve["n_contacts_exact"] = curve["n_contacts_exact"].astype("Int64")
-    return curve[list(CURVE_COLUMNS)].reset_index(drop=True)
 
 
 def write_csv(frame: pd.DataFrame, path: Path) -> None:

@@ -15,7 +15,6 @@ from matplotlib.axes import Axes
 from matplotlib.figure import Figure
 
 from cgscale.stats.campaign import Settings, is_reference
-from cgscale.stats.curve import force_columns
 
 STYLE = {
     "figure.dpi": 100,
@@ -40,14 +39,21 @@ def _save(fig: Figure, path: Path) -> Path:
 
 
 def _column(samples: pd.DataFrame, run_id: str, settings: Settings) -> str:
-    exact, thermo = force_columns(settings.measure.plane)
+    """The curve column of the series a sample's measure was obtained from."""
+    spec = settings.measure.spec
+    assert spec is not None
     series = samples.loc[samples["run_id"] == run_id, "series"]
-    return thermo if len(series) and series.iloc[0] == "thermo" else exact
+    name = series.iloc[0] if len(series) and series.iloc[0] in spec.series else None
+    return spec.series[name] if name else next(iter(spec.series.values()))
 
 
-def _curve_xy(curve: pd.DataFrame, column: str) -> tuple[np.ndarray, np.ndarray]:
-    rows = curve[curve[column].notna() & curve["strain"].notna()]
-    return rows["strain"].to_numpy(np.float64), rows[column].to_numpy(np.float64)
+def _x(settings: Settings) -> str:
+    return settings.measure.spec.x if settings.measure.spec is not None else "strain"
+
+
+def _curve_xy(curve: pd.DataFrame, column: str, x: str = "strain") -> tuple[np.ndarray, np.ndarray]:
+    rows = curve[curve[column].notna() & curve[x].notna()]
+    return rows[x].to_numpy(np.float64), rows[column].to_numpy(np.float64)
 
 
 def fig4_force_strain(
@@ -57,7 +63,7 @@ def fig4_force_strain(
     the h = 1 mean curve times lambda_F(h)."""
     rules = sorted(set(samples["rule"])) or list(settings.rules)
     hs = sorted(set(samples["h"])) or list(settings.scale_factors)
-    unit = "N/m" if settings.measure.plane else "N"
+    unit = settings.measure.unit or "-"
     with matplotlib.style.context("default"), matplotlib.rc_context(STYLE):
         fig = Figure(figsize=(3.2 * max(1, len(hs)), 2.8 * len(rules)))
         axes = fig.subplots(len(rules), max(1, len(hs)), squeeze=False, sharex=True)
@@ -69,7 +75,9 @@ def fig4_force_strain(
                 ax = axes[i][j]
                 group = of_rule[of_rule["h"] == h].sort_values("seed")
                 for run_id in group["run_id"]:
-                    x, y = _curve_xy(curves[run_id], _column(samples, run_id, settings))
+                    x, y = _curve_xy(
+                        curves[run_id], _column(samples, run_id, settings), _x(settings)
+                    )
                     ax.plot(x, y, lw=0.8, alpha=0.8)
                 if ref_mean is not None:
                     ax.plot(
@@ -93,7 +101,7 @@ def fig4_force_strain(
                     )
                 ax.axvspan(*settings.window, color="0.9", zorder=0)
                 ax.set_title(f"{rule}, h = {h:g} ({len(group)} samples)")
-                ax.set_xlabel("axial strain")
+                ax.set_xlabel(_x(settings).replace("_", " "))
                 if j == 0:
                     ax.set_ylabel(f"{settings.measure.name} [{unit}]")
         fig.tight_layout()
@@ -105,7 +113,7 @@ def _reference_curve(
 ) -> tuple[np.ndarray, np.ndarray | None]:
     xs = []
     for run_id in ref["run_id"]:
-        xs.append(_curve_xy(curves[run_id], _column(ref, run_id, settings)))
+        xs.append(_curve_xy(curves[run_id], _column(ref, run_id, settings), _x(settings)))
     xs = [(x, y) for x, y in xs if x.size >= 2]
     if not xs:
         return np.empty(0), None
@@ -273,6 +281,34 @@ def fig_rules_error_vs_scale(rules: pd.DataFrame, settings: Settings, path: Path
         return _save(fig, path)
 
 
+def fig_measures_error_vs_scale(frame: pd.DataFrame, path: Path) -> Path:
+    """Signed error of the mean, (mean - theory) / theory, vs h: one panel per measure, a
+    line per rule, bootstrap interval of the mean per-sample error as a grey band; a zero
+    line. One shared y axis, so the measures compare at a glance."""
+    measures = list(dict.fromkeys(frame["measure"])) if len(frame) else []
+    with matplotlib.style.context("default"), matplotlib.rc_context(STYLE):
+        k = max(1, len(measures))
+        fig = Figure(figsize=(3.2 * k, 3.0))
+        axes = fig.subplots(1, k, squeeze=False, sharey=True)[0]
+        for ax, name in zip(axes, measures, strict=False):
+            of = frame[frame["measure"] == name]
+            for i, rule in enumerate(sorted(set(of["rule"]))):
+                r = of[of["rule"] == rule].sort_values("h")
+                signed = (r["mean"] - r["theory"]) / r["theory"]
+                ax.plot(r["h"], signed, "o-", color=_colour(i), label=rule)
+            ax.axhline(0.0, color="0.3", lw=0.8)
+            level = of["level"].iloc[0] if len(of) else ""
+            ax.set_title(f"{name} ({level})", fontsize=8)
+            ax.set_xlabel("scale factor h [-]")
+        axes[0].set_ylabel("(mean - theory) / theory [-]")
+        if measures:
+            axes[0].legend(fontsize=7)
+        else:
+            axes[0].text(0.5, 0.5, "no finished runs", transform=axes[0].transAxes, ha="center")
+        fig.tight_layout()
+        return _save(fig, path)
+
+
 def fig_cost_vs_scale(cost: pd.DataFrame, path: Path) -> Path:
     """Wall time per run vs h (log-log): measured means (+- 1 sd) and the engine's cost law
     anchored at the rule's measured h = 1 wall time."""
@@ -336,5 +372,6 @@ __all__ = [
     "fig5_error_vs_scale",
     "fig6_variance_vs_scale",
     "fig_cost_vs_scale",
+    "fig_measures_error_vs_scale",
     "fig_rules_error_vs_scale",
 ]

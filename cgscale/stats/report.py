@@ -30,14 +30,38 @@ from typing import Any
 import pandas as pd
 
 from cgscale import __version__
+from cgscale.fileio import write_bytes_atomic as write_bytes
 from cgscale.stats import campaign as cs
 from cgscale.stats.compare import rules_markdown, rules_table
 from cgscale.stats.cost import COST_READING, cost_markdown, cost_table
-from cgscale.stats.curve import FLOAT_FORMAT, STATEPOINT_FILE, write_csv, write_text
-from cgscale.stats.errors import StatsError
+from cgscale.stats.curve import (
+    FLOAT_FORMAT,
+    STATEPOINT_FILE,
+    analysis_declarations,
+    write_csv,
+    write_curve,
+    write_text,
+)
 from cgscale.stats.precision import error_tables
 
 RESULTS_DIR = "results"
+MEASURES_DIR = "measures"
+#: Columns of ``measures.csv``: every measure's error of the mean per rule and h.
+MEASURES_COLUMNS = (
+    "measure",
+    "quantity",
+    "level",
+    "rule",
+    "h",
+    "n",
+    "n_used",
+    "theory",
+    "mean",
+    "err_of_mean",
+    "mean_err",
+    "ci_lo",
+    "ci_hi",
+)
 EQ36_READING = (
     "Eq. 36 is applied per sample: err_i = |G_theory - G_i| / G_theory; mean_err is the mean "
     "of the err_i over the first n samples (ordered by seed) and var_err their sample "
@@ -49,10 +73,11 @@ THEORY_READING = (
     "rule; lambda_F is the scaling engine's factor of the measure's quantity (Eqs. 34-35)."
 )
 SERIES_READING = (
-    "The gradient is the least-squares slope of the exact arithmetic mean of |f_n| from the "
-    "contact dump (series 'dump') over analysis.strain_window; the deck's thermo fn_mean is "
-    "weighted by centre distance and is reported as gradient_thermo (used only when the window "
-    "holds fewer than 3 dump frames, series 'thermo')."
+    "A gradient is the least-squares slope of the measure's first series (a curve column) "
+    "against x over analysis.strain_window; its series named 'thermo', where it has one, is "
+    "reported beside it as gradient_thermo; the next series are used only when the first has "
+    "fewer than 3 points in the window (the series column says which). What each series is: "
+    "the measure's doc."
 )
 
 
@@ -107,11 +132,12 @@ def table3_markdown(table: pd.DataFrame, settings: cs.Settings, notes: list[str]
     """Table 3 as Markdown: one row per rule and h, a column per sample count."""
     m = settings.measure
     lines = [
-        "# Table 3: gradient of the average contact force vs axial strain",
+        f"# Table 3: {m.name}",
         "",
-        f"Measure: {m.name} (quantity {m.quantity}, {m.convention}); strain window "
-        f"[{settings.window[0]:g}, {settings.window[1]:g}]; theory = lambda_F(h) x mean h = 1 "
-        "gradient.",
+        f"Measure: {m.name} (quantity {m.quantity}, {m.level} level, {m.convention}); window "
+        f"[{settings.window[0]:g}, {settings.window[1]:g}]; theory = lambda(h) x mean h = 1 "
+        "value.",
+        *([f"{m.doc}"] if m.doc else []),
         "",
     ]
     for rule in sorted(set(table["rule"])):
@@ -138,17 +164,70 @@ def table3_markdown(table: pd.DataFrame, settings: cs.Settings, notes: list[str]
 
 
 def _measure_catalogue(campaign_dir: Path, entries: list[cs.RunEntry]) -> dict[str, Any]:
+    """The measures the runs' template declares (from the first rendered run)."""
     for entry in entries:
-        path = campaign_dir / "runs" / entry.run_id / STATEPOINT_FILE
-        if not path.is_file():
+        run_dir = campaign_dir / "runs" / entry.run_id
+        if not (run_dir / STATEPOINT_FILE).is_file():
             continue
-        try:
-            measures = json.loads(path.read_text(encoding="utf-8")).get("force_measures")
-        except (OSError, json.JSONDecodeError) as exc:
-            raise StatsError(path, f"unreadable JSON ({exc})") from exc
+        measures = analysis_declarations(run_dir).get("measures")
         if isinstance(measures, dict) and measures:
             return measures
-    return dict(cs.DEFAULT_MEASURES)
+    return {}
+
+
+def measures_table(per_measure: dict[str, Any]) -> pd.DataFrame:
+    """Every measure's error of the mean per rule and h, at the largest sample count."""
+    rows: list[dict[str, Any]] = []
+    for name, record in per_measure.items():
+        errors = record["errors"]
+        if not errors:
+            continue
+        n_max = max(int(e["n"]) for e in errors)
+        for e in errors:
+            if int(e["n"]) != n_max:
+                continue
+            rows.append(
+                {
+                    "measure": name,
+                    "quantity": record["quantity"],
+                    "level": record["level"],
+                    "rule": e["rule"],
+                    "h": e["h"],
+                    "n": e["n"],
+                    "n_used": e["n_used"],
+                    "theory": e["theory"],
+                    "mean": e["mean_gradient"],
+                    "err_of_mean": e["err_of_mean"],
+                    "mean_err": e["mean_err"],
+                    "ci_lo": e["ci_lo"],
+                    "ci_hi": e["ci_hi"],
+                }
+            )
+    frame = pd.DataFrame(rows, columns=list(MEASURES_COLUMNS))
+    return frame.astype({"h": float}).sort_values(["measure", "rule", "h"], kind="stable")
+
+
+def measures_markdown(frame: pd.DataFrame, settings: cs.Settings) -> str:
+    """``measures.md``: the error of the mean of every measure per rule and h."""
+    lines = [
+        "# Every measure: error of the mean vs scale factor",
+        "",
+        f"Window [{settings.window[0]:g}, {settings.window[1]:g}]; theory = lambda(h) x mean "
+        "h = 1 value (lambda = 1 for a system-level measure in mode coarse_grain); the largest "
+        "sample count; mean per-sample error with its bootstrap 95 % interval beside the "
+        "error of the mean.",
+        "",
+        "| measure | level | rule | h | n | theory | mean | error of the mean | "
+        "mean per-sample error [95 % CI] |",
+        "|---|---|---|---|---|---|---|---|---|",
+    ]
+    for r in frame.itertuples(index=False):
+        lines.append(
+            f"| {r.measure} | {r.level} | {r.rule} | {r.h:g} | {r.n_used} | {_fmt(r.theory)} | "
+            f"{_fmt(r.mean)} | {_fmt(r.err_of_mean, '.4f')} | {_fmt(r.mean_err, '.4f')} "
+            f"[{_fmt(r.ci_lo, '.4f')}, {_fmt(r.ci_hi, '.4f')}] |"
+        )
+    return "\n".join(lines) + "\n"
 
 
 def _notes(
@@ -182,45 +261,26 @@ def _notes(
     return notes
 
 
-def build_report(
-    campaign_dir: str | Path,
+def _measure_files(
+    campaign_dir: Path,
+    entries: list[cs.RunEntry],
+    settings: cs.Settings,
+    curves: dict[str, pd.DataFrame],
+    out: Path,
     *,
-    measure: str | None = None,
-    window: tuple[float, float] | None = None,
-    sample_counts: tuple[int, ...] | None = None,
-    series: str = "dump",
-    figures: bool = True,
-) -> ReportSummary:
-    """Rebuild ``campaign_dir/results/`` (and every run's ``curve.csv``); idempotent.
-
-    ``measure`` (default ``average_contact_force``, the 3D force; ``average_contact_force_2d``
-    gives the paper's per-thickness numbers), ``window`` and ``sample_counts`` override the
-    campaign's; ``series`` is ``"dump"`` (exact mean, default) or ``"thermo"``.
-    """
-    campaign_dir = Path(campaign_dir)
-    index = cs.load_index(campaign_dir)
-    entries, extra = cs.discover_runs(campaign_dir, index)
-    settings = cs.settings_from(
-        index,
-        measure=measure,
-        window=window,
-        sample_counts=sample_counts,
-        series=series,
-        measures=_measure_catalogue(campaign_dir, entries),
+    figures: bool,
+) -> tuple[dict[str, Any], list[Path], pd.DataFrame, list[cs.RunEntry], list[str]]:
+    """One measure's samples, Table 3, errors, trend, rules table and figures 4-6 in ``out``."""
+    samples, built, entries = cs.analyse_runs(
+        campaign_dir, entries, settings, write=False, curves_cache=curves
     )
-    mode = str(index["spec"].get("mode") or "coarse_grain")
-    cost = cost_table(
-        entries, mode=mode, rules=settings.rules, scale_factors=settings.scale_factors
-    )
-    samples, curves, entries = cs.analyse_runs(campaign_dir, entries, settings)
+    curves.update(built)
     samples = cs.with_errors(samples, settings)
     table = cs.table3(samples, settings)
     errors, trends = error_tables(samples, settings)
     rules = rules_table(table, errors, entries, settings)
     notes = _notes(settings, samples, table, entries)
-
-    results = campaign_dir / RESULTS_DIR
-    results.mkdir(parents=True, exist_ok=True)
+    out.mkdir(parents=True, exist_ok=True)
     files: list[Path] = []
     for name, frame in (
         ("samples.csv", samples),
@@ -228,38 +288,123 @@ def build_report(
         ("errors.csv", errors),
         ("trend.csv", trends),
         ("rules.csv", rules),
-        ("cost.csv", cost),
     ):
-        write_csv(frame, results / name)
-        files.append(results / name)
-    planned: dict[tuple[str, float], int] = {}
-    for entry in entries:
-        planned[(entry.rule, entry.h)] = planned.get((entry.rule, entry.h), 0) + 1
+        write_csv(frame, out / name)
+        files.append(out / name)
     for name, text in (
         ("table3.md", table3_markdown(table, settings, notes)),
         ("rules.md", rules_markdown(rules, entries, settings)),
-        ("cost.md", cost_markdown(cost, planned)),
     ):
-        write_text(results / name, text)
-        files.append(results / name)
+        write_text(out / name, text)
+        files.append(out / name)
+    if figures:
+        from cgscale.stats import figures as fg
+
+        files += [
+            fg.fig4_force_strain(samples, curves, settings, out / "fig4_force_strain.png"),
+            fg.fig5_error_vs_scale(errors, trends, settings, out / "fig5_error_vs_scale.png"),
+            fg.fig6_variance_vs_scale(errors, settings, out / "fig6_variance_vs_scale.png"),
+            fg.fig_rules_error_vs_scale(rules, settings, out / "fig_rules_error_vs_scale.png"),
+        ]
+    m = settings.measure
+    record = {
+        "name": m.name,
+        "quantity": m.quantity,
+        "level": m.level,
+        "convention": m.convention,
+        "unit": m.unit,
+        "doc": m.doc,
+        "factor": {r: m.factor_text(r) for r in sorted(set(settings.rules) | set(samples["rule"]))},
+        "samples": _records(samples),
+        "table3": _records(table),
+        "errors": _records(errors),
+        "trend": _records(trends),
+        "rules": _records(rules),
+        "notes": notes,
+    }
+    return record, files, samples, entries, notes
+
+
+def build_report(
+    campaign_dir: str | Path,
+    *,
+    measure: str | None = None,
+    window: tuple[float, float] | None = None,
+    sample_counts: tuple[int, ...] | None = None,
+    series: str | None = None,
+    figures: bool = True,
+) -> ReportSummary:
+    """Rebuild ``campaign_dir/results/`` (and every run's ``curve.csv``); idempotent.
+
+    ``measure`` (default: the template's first) is the primary measure, whose tables are
+    written at the top of ``results/``; every measure the template declares gets the same
+    tables and figures under ``results/measures/<name>/``. ``window`` and ``sample_counts``
+    override the campaign's; ``series`` names the series of the primary measure to use alone.
+    """
+    campaign_dir = Path(campaign_dir)
+    index = cs.load_index(campaign_dir)
+    entries, extra = cs.discover_runs(campaign_dir, index)
+    catalogue = _measure_catalogue(campaign_dir, entries)
+    settings = cs.settings_from(
+        index,
+        measure=measure,
+        window=window,
+        sample_counts=sample_counts,
+        series=series,
+        measures=catalogue,
+    )
+    mode = str(index["spec"].get("mode") or "coarse_grain")
+    cost = cost_table(
+        entries, mode=mode, rules=settings.rules, scale_factors=settings.scale_factors
+    )
+    results = campaign_dir / RESULTS_DIR
+    curves: dict[str, pd.DataFrame] = {}
+    primary, files, samples, analysed, notes = _measure_files(
+        campaign_dir, entries, settings, curves, results, figures=False
+    )
+    for run_id, curve in curves.items():
+        write_curve(campaign_dir / "runs" / run_id, curve)
+    per_measure: dict[str, Any] = {}
+    for name in catalogue:
+        other = cs.settings_from(
+            index,
+            measure=name,
+            window=window,
+            sample_counts=sample_counts,
+            series=series if name == settings.measure.name else None,
+            measures=catalogue,
+        )
+        record, written, _, _, _ = _measure_files(
+            campaign_dir,
+            entries,
+            other,
+            curves,
+            results / MEASURES_DIR / name,
+            figures=figures,
+        )
+        per_measure[name] = record
+        files += written
+    write_csv(cost, results / "cost.csv")
+    files.append(results / "cost.csv")
+    planned: dict[tuple[str, float], int] = {}
+    for entry in analysed:
+        planned[(entry.rule, entry.h)] = planned.get((entry.rule, entry.h), 0) + 1
+    write_text(results / "cost.md", cost_markdown(cost, planned))
+    files.append(results / "cost.md")
+    overview = measures_table(per_measure)
+    write_csv(overview, results / "measures.csv")
+    write_text(results / "measures.md", measures_markdown(overview, settings))
+    files += [results / "measures.csv", results / "measures.md"]
 
     used = tuple(samples["run_id"])
-    excluded = tuple(e for e in entries if e.status != "done")
+    excluded = tuple(e for e in analysed if e.status != "done")
     summary = {
         "cgscale_version": __version__,
         "campaign": str(index.get("campaign", campaign_dir.name)),
-        "measure": {
-            "name": settings.measure.name,
-            "quantity": settings.measure.quantity,
-            "convention": settings.measure.convention,
-            "factor": {
-                r: settings.measure.factor_text(r)
-                for r in sorted(set(settings.rules) | set(samples["rule"]))
-            },
-        },
+        "measure": {k: primary[k] for k in ("name", "quantity", "level", "convention", "factor")},
         "strain_window": list(settings.window),
         "sample_counts": list(settings.sample_counts),
-        "force_series": settings.series,
+        "force_series": settings.series or "first declared",
         "readings": {
             "eq36": EQ36_READING,
             "theory": THEORY_READING,
@@ -273,17 +418,17 @@ def build_report(
             "method": "percentile",
         },
         "runs": {
-            "planned": len(entries),
+            "planned": len(analysed),
             "used": sorted(used),
             "excluded": [e.to_json() for e in excluded],
             "not_in_campaign_json": extra,
         },
-        "samples": _records(samples),
-        "table3": _records(table),
-        "errors": _records(errors),
-        "trend": _records(trends),
-        "rules": _records(rules),
+        **{k: primary[k] for k in ("samples", "table3", "errors", "trend", "rules")},
         "cost": _records(cost),
+        "measures": {
+            name: {k: v for k, v in record.items() if k != "samples"}
+            for name, record in per_measure.items()
+        },
         "notes": notes,
     }
     write_text(
@@ -294,19 +439,19 @@ def build_report(
     if figures:
         from cgscale.stats import figures as fg
 
-        files.append(
-            fg.fig4_force_strain(samples, curves, settings, results / "fig4_force_strain.png")
-        )
-        files.append(
-            fg.fig5_error_vs_scale(errors, trends, settings, results / "fig5_error_vs_scale.png")
-        )
-        files.append(
-            fg.fig6_variance_vs_scale(errors, settings, results / "fig6_variance_vs_scale.png")
-        )
-        files.append(
-            fg.fig_rules_error_vs_scale(rules, settings, results / "fig_rules_error_vs_scale.png")
-        )
+        primary_dir = results / MEASURES_DIR / settings.measure.name
+        for name in (
+            "fig4_force_strain.png",
+            "fig5_error_vs_scale.png",
+            "fig6_variance_vs_scale.png",
+            "fig_rules_error_vs_scale.png",
+        ):
+            write_bytes(results / name, (primary_dir / name).read_bytes())
+            files.append(results / name)
         files.append(fg.fig_cost_vs_scale(cost, results / "fig_cost_vs_scale.png"))
+        files.append(
+            fg.fig_measures_error_vs_scale(overview, results / "fig_measures_error_vs_scale.png")
+        )
     return ReportSummary(
         campaign=summary["campaign"],
         results_dir=results,

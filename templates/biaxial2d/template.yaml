@@ -1,15 +1,16 @@
 # The 2D-restricted biaxial compression test of the paper (Section 4).
 #
-# Every number the deck uses is a parameter declared here: the quantity it is
-# (its dimension comes from cgscale's quantity catalogue) or its unit, its level
-# (particle: tied to particle size or the contact model; system: a property of
-# the experiment) and the source of its h = 1 value: a campaign key or a value
-# derived by cgscale.deck.parameters. The scaling engine multiplies each value by
-# the factor of its quantity under the campaign's rule; in mode coarse_grain the
-# system-level ones are kept.
+# The template describes itself: the campaign keys it accepts (keys, checks), every number
+# the deck uses (parameters: its quantity or unit, its level and the expression of its
+# h = 1 value over the campaign keys), the step plan, the thermo columns and their
+# quantities, how a run's loading curve is built and what the statistics measure. The
+# scaling engine multiplies each parameter by the factor of its quantity under the
+# campaign's rule; in mode coarse_grain the system-level ones are kept. Expressions may
+# call the functions of derive.py beside this file and of cgscale.physics.
+schema: 1
 description: >-
   Biaxial compression of a monolayer of spheres centred in the plane z = 0
-  (2D-restricted, Hertz contacts with tangential history): radius growth and
+  (2D-restricted, Hertz or linear contacts with tangential history): radius growth and
   consolidation to the confining stress, then axial loading at a constant strain
   rate with servo-controlled lateral walls.
 
@@ -21,71 +22,349 @@ completion: {marker: loading_done}
 # Files a finished run must have written, besides screen.txt and log.liggghts.
 outputs: [contacts.dump, particles_start.dump, particles_end.dump]
 
-# The force measures the deck reports, and the quantity (and convention) whose
-# factor gives their theory value.
-force_measures:
-  average_contact_force: {quantity: contact_force, plane: false,
-    doc: "mean normal contact force between spheres (3D force of a monolayer, factor h^2 under exact)"}
-  average_contact_force_2d: {quantity: contact_force, plane: true,
-    doc: "the same per unit thickness, as PFC2D reports it (paper Eq. 35, factor h under exact)"}
+# ---------------------------------------------------------------- campaign keys
+# A leaf has a unit (a quantity: "100 kPa" or a bare SI number) or a type (integer,
+# string, bool) or choices; no default means required; gt/ge/lt/le bound it.
+keys:
+  sample:
+    help: the sample at h = 1
+    keys:
+      width: {unit: m, gt: 0, help: sample width W}
+      height: {unit: m, gt: 0, help: sample height H}
+      porosity: {unit: "1", gt: 0, lt: 1, help: target 2D porosity}
+      radius:
+        help: particle radii at h = 1
+        keys:
+          distribution: {choices: [gaussian, uniform], default: gaussian}
+          min: {unit: m, gt: 0, help: smallest radius}
+          max: {unit: m, gt: 0, help: largest radius}
+          mean: {unit: m, gt: 0, default: null,
+                 help: "gaussian only: mean before truncation; default (min + max) / 2"}
+          std: {unit: m, gt: 0, default: null,
+                help: "gaussian only: standard deviation before truncation; default (max - min) / 6"}
+  material:
+    help: the particle material (and the walls')
+    keys:
+      contact:
+        choices: [hertz, hooke]
+        default: hertz
+        help: >-
+          contact law: hertz (Hertz-Mindlin from E and nu, with tangential history) or hooke
+          (the linear spring-dashpot of PFC2D: normal_stiffness, tangential_stiffness, damping
+          from the restitution)
+      density: {unit: kg/m^3, gt: 0}
+      youngs_modulus: {unit: Pa, gt: 0, default: null, help: "Young's modulus E (hertz: required)"}
+      poisson_ratio: {unit: "1", gt: -1, lt: 0.5,
+                      help: "nu (hertz; hooke: sets the default tangential stiffness)"}
+      normal_stiffness: {unit: N/m, gt: 0, default: null,
+                         help: "hooke: normal spring constant k_n at h = 1 (required)"}
+      tangential_stiffness:
+        unit: N/m
+        gt: 0
+        default: null
+        help: >-
+          hooke: tangential spring constant k_t at h = 1; default k_n 2 (1 - nu) / (2 - nu),
+          Mindlin's ratio for elastic spheres (0.82 at nu = 0.3)
+      restitution: {unit: "1", gt: 0, le: 1}
+      friction: {unit: "1", ge: 0}
+      wall_friction: {unit: "1", ge: 0, default: 0.0,
+                      help: "particle-wall friction; 0 (frictionless platens) is the usual choice"}
+  loading:
+    keys:
+      confining_stress: {unit: Pa, gt: 0, help: lateral stress held by the servo walls}
+      axial_strain_rate: {unit: 1/s, gt: 0}
+      max_axial_strain: {unit: "1", gt: 0, lt: 1}
+  numerics:
+    keys:
+      timestep_fraction: {unit: "1", gt: 0, le: 1, default: 0.1,
+                          help: "time step as a fraction of the Rayleigh time of the smallest particle (hertz) or of the collision time pi sqrt(m / (2 k_n)) of two smallest ones (hooke)"}
+  consolidation:
+    help: >-
+      growth and consolidation before loading; durations default to multiples of the time
+      an elastic wave takes to cross the sample height, H / sqrt(E / rho)
+    keys:
+      growth_duration: {unit: s, gt: 0, default: null, help: "default: 20 wave transit times"}
+      max_duration: {unit: s, gt: 0, default: null, help: "default: 200 wave transit times"}
+      stress_tolerance: {unit: "1", gt: 0, lt: 1, default: 0.02,
+                         help: relative deviation of every wall stress from the confining stress}
+      kinetic_energy_tolerance:
+        unit: "1"
+        gt: 0
+        lt: 1
+        default: 0.01
+        help: >-
+          kinetic energy of the load-bearing particles (>= 2 contacts) over the kinetic
+          energy they would have moving at the loading velocity; 0.01 means an rms velocity
+          below a tenth of it
+  output:
+    help: output intervals, in axial strain during loading (the same time interval before)
+    keys:
+      thermo_strain_interval: {unit: "1", gt: 0, default: null, help: "default: max_axial_strain / 100"}
+      dump_strain_interval: {unit: "1", gt: 0, default: null,
+                             help: "contact-force dump local; default: max_axial_strain / 20"}
 
+# Requirements across keys: `require` must hold, else `message` is the error at `key`.
+checks:
+  - key: material.youngs_modulus
+    require: material.contact != 'hertz' or material.youngs_modulus is not None
+    message: "required key is missing for contact hertz (Young's modulus E, e.g. 100 MPa)"
+  - key: material.normal_stiffness
+    require: material.contact != 'hooke' or material.normal_stiffness is not None
+    message: "required key is missing for contact hooke (k_n in N/m at h = 1, e.g. 2e6 N/m)"
+  - key: material.normal_stiffness
+    require: material.contact == 'hooke' or (material.normal_stiffness is None and material.tangential_stiffness is None)
+    message: "only contact hooke takes normal_stiffness and tangential_stiffness (contact is {material.contact})"
+  - key: sample.radius.min
+    require: sample.radius.min <= sample.radius.max
+    message: "min radius {sample.radius.min:g} m is larger than max radius {sample.radius.max:g} m"
+  - key: sample.radius.mean
+    require: sample.radius.mean is None or sample.radius.min <= sample.radius.mean <= sample.radius.max
+    message: "mean {sample.radius.mean:g} m must lie in [min, max] = [{sample.radius.min:g}, {sample.radius.max:g}] m"
+  - key: sample.radius.distribution
+    require: sample.radius.distribution == 'gaussian' or (sample.radius.mean is None and sample.radius.std is None)
+    message: only a gaussian distribution takes mean and std
+  - key: sample.radius.max
+    require: 2 * sample.radius.max <= min(sample.width, sample.height)
+    message: "a particle of diameter {2 * sample.radius.max:g} m does not fit in the {sample.width:g} m x {sample.height:g} m sample"
+  - key: analysis.strain_window
+    require: analysis.strain_window[1] <= loading.max_axial_strain
+    message: "[{analysis.strain_window[0]:g}, {analysis.strain_window[1]:g}] must satisfy 0 <= start < end <= loading.max_axial_strain = {loading.max_axial_strain:g}"
+  - key: output.thermo_strain_interval
+    require: output.thermo_strain_interval is None or output.thermo_strain_interval <= loading.max_axial_strain
+    message: "{output.thermo_strain_interval:g} must not exceed loading.max_axial_strain = {loading.max_axial_strain:g}"
+  - key: output.dump_strain_interval
+    require: output.dump_strain_interval is None or output.dump_strain_interval <= loading.max_axial_strain
+    message: "{output.dump_strain_interval:g} must not exceed loading.max_axial_strain = {loading.max_axial_strain:g}"
+  - key: output.dump_strain_interval
+    require: output.dump_strain_interval is None or output.dump_strain_interval >= (output.thermo_strain_interval or loading.max_axial_strain / 100)
+    message: "{output.dump_strain_interval:g} is shorter than the thermo interval {output.thermo_strain_interval or loading.max_axial_strain / 100:g}"
+
+# ---------------------------------------------------------------- deck parameters
+# quantity (from cgscale's catalogue, `cgscale scale`) or unit; level particle (tied to
+# particle size or the contact model) or system (a property of the experiment); from: the
+# h = 1 value, an expression over the campaign keys.
 parameters:
   # ---- the sample (system level: kept in coarse_grain, scaled in exact)
   width:              {quantity: length, level: system, from: sample.width, doc: "sample width W"}
   height:             {quantity: length, level: system, from: sample.height, doc: "sample height H"}
   porosity:           {quantity: porosity, level: system, from: sample.porosity, doc: "target 2D porosity"}
-  box_margin:         {unit: "1", level: system, from: const.0.25,
+  box_margin:         {unit: "1", level: system, from: 0.25,
                        doc: "box margin beyond the sample, as a fraction of W (x) or H (y)"}
-  plate_overhang:     {unit: "1", level: system, from: const.0.2,
+  plate_overhang:     {unit: "1", level: system, from: 0.2,
                        doc: "wall plates overhang the sample by this fraction of W or H (< box_margin)"}
   # ---- the particles (particle level)
   radius_min:         {quantity: length, level: particle, from: sample.radius.min}
   radius_max:         {quantity: length, level: particle, from: sample.radius.max}
-  radius_mean:        {quantity: length, level: particle, from: derived.radius_mean,
+  radius_mean:        {quantity: length, level: particle, from: radius_mean(sample.radius),
                        doc: "mean of the Gaussian before truncation"}
-  radius_std:         {quantity: length, level: particle, from: derived.radius_std,
+  radius_std:         {quantity: length, level: particle, from: radius_std(sample.radius),
                        doc: "standard deviation of the Gaussian before truncation"}
-  thickness:          {quantity: length, level: particle, from: derived.thickness,
+  thickness:          {quantity: length, level: particle, from: 2.0 * sample.radius.max,
                        doc: "t = 2 r_max: box z extent, plate depth; stresses are force / (length x t)"}
-  growth_ratio:       {unit: "1", level: particle, from: derived.growth_ratio,
+  growth_ratio:       {unit: "1", level: particle, from: growth_ratio(sample.porosity),
                        doc: "final / initial radius of the radius growth (the packing's 1 / g)"}
   density:            {quantity: density, level: particle, from: material.density}
-  youngs_modulus:     {quantity: youngs_modulus, level: particle, from: material.youngs_modulus}
-  poisson_ratio:      {quantity: poisson_ratio, level: particle, from: material.poisson_ratio}
+  youngs_modulus:     {quantity: youngs_modulus, level: particle, from: material.youngs_modulus,
+                       when: material.contact == 'hertz'}
+  poisson_ratio:      {quantity: poisson_ratio, level: particle, from: material.poisson_ratio,
+                       when: material.contact == 'hertz'}
   restitution:        {quantity: restitution, level: particle, from: material.restitution}
+  # ---- the linear contact law (hooke): its constants are quantities of their own, so each
+  # rule scales them its way (k_n: h under exact, 1 under sakai_cgm and spa, h^2 under
+  # dimensionless)
+  normal_stiffness:   {quantity: normal_stiffness, level: particle, from: material.normal_stiffness,
+                       when: material.contact == 'hooke'}
+  tangential_stiffness: {quantity: tangential_stiffness, level: particle,
+                       from: tangential_stiffness(material), when: material.contact == 'hooke'}
+  normal_damping:     {quantity: damping_coefficient, level: particle,
+                       from: "normal_damping(material, sample)", when: material.contact == 'hooke',
+                       doc: "gamma_n from the restitution for two spheres of the mean radius"}
+  tangential_damping: {quantity: damping_coefficient, level: particle,
+                       from: "tangential_damping(material, sample)", when: material.contact == 'hooke',
+                       doc: "gamma_t: the same damping ratio, gamma_n sqrt(k_t / k_n)"}
   friction:           {quantity: friction, level: particle, from: material.friction}
   wall_friction:      {quantity: friction, level: particle, from: material.wall_friction}
   # ---- numerics (particle level: tied to particle size)
-  timestep:           {quantity: time_step, level: particle, from: derived.timestep,
-                       doc: "numerics.timestep_fraction x Rayleigh time of the smallest particle"}
-  neighbor_skin:      {quantity: length, level: particle, from: derived.neighbor_skin,
+  timestep:           {quantity: time_step, level: particle,
+                       from: "numerics.timestep_fraction * contact_time(material, sample)",
+                       doc: "numerics.timestep_fraction x the Rayleigh time of the smallest particle
+                         (hertz) or the collision time of two smallest ones (hooke)"}
+  neighbor_skin:      {quantity: length, level: particle, from: 0.5 * sample.radius.min,
                        doc: "neighbour skin, half the smallest radius"}
-  adapt_interval:     {unit: "1", level: particle, from: const.10,
+  adapt_interval:     {unit: "1", level: particle, from: 10,
                        doc: "steps between radius updates during growth"}
-  growth_chunks:      {unit: "1", level: particle, from: const.5,
+  growth_chunks:      {unit: "1", level: particle, from: 5,
                        doc: "growth split into this many runs so neighbour lists see the radii"}
   # ---- loading (system level)
   confining_stress:   {quantity: confining_stress, level: system, from: loading.confining_stress}
   axial_strain_rate:  {quantity: strain_rate, level: system, from: loading.axial_strain_rate}
   max_axial_strain:   {quantity: strain, level: system, from: loading.max_axial_strain}
-  servo_velocity:     {quantity: velocity, level: system, from: derived.servo_velocity,
+  servo_velocity:     {quantity: velocity, level: system,
+                       from: "loading.confining_stress / sqrt(material.density * contact_modulus(material, sample))",
                        doc: "speed limit of the stress-controlled walls, sigma_c / sqrt(rho E)"}
-  servo_gain:         {unit: "1", level: system, from: const.5,
+  servo_gain:         {unit: "1", level: system, from: 5,
                        doc: "proportional gain kp of the stress-controlled walls"}
-  loading_gain:       {unit: "1", level: system, from: const.10,
+  loading_gain:       {unit: "1", level: system, from: 10,
                        doc: "kp of the top wall while loading (it saturates at the loading velocity)"}
-  unreachable_factor: {unit: "1", level: system, from: const.1000,
+  unreachable_factor: {unit: "1", level: system, from: 1000,
                        doc: "the top wall's target while loading, over sigma_c W t (never reached)"}
   # ---- phases and output (system level)
-  growth_duration:    {quantity: time, level: system, from: derived.growth_duration}
-  consolidation_max_duration: {quantity: time, level: system, from: derived.consolidation_max_duration}
-  check_interval:     {quantity: time, level: system, from: derived.check_interval,
+  growth_duration:    {quantity: time, level: system,
+                       from: "consolidation.growth_duration or 20.0 * transit_time(sample.height, contact_modulus(material, sample), material.density)"}
+  consolidation_max_duration: {quantity: time, level: system,
+                       from: "consolidation.max_duration or 200.0 * transit_time(sample.height, contact_modulus(material, sample), material.density)"}
+  check_interval:     {quantity: time, level: system,
+                       from: "2.0 * transit_time(sample.height, contact_modulus(material, sample), material.density)",
                        doc: "consolidation criteria checked at this interval"}
-  loading_duration:   {quantity: time, level: system, from: derived.loading_duration,
+  loading_duration:   {quantity: time, level: system,
+                       from: loading.max_axial_strain / loading.axial_strain_rate,
                        doc: "max_axial_strain / axial_strain_rate"}
-  thermo_interval:    {quantity: time, level: system, from: derived.thermo_interval,
+  thermo_interval:    {quantity: time, level: system,
+                       from: "(output.thermo_strain_interval or (1 / 100) * loading.max_axial_strain) / loading.axial_strain_rate",
                        doc: "output.thermo_strain_interval / axial_strain_rate"}
-  dump_interval:      {quantity: time, level: system, from: derived.dump_interval,
+  dump_interval:      {quantity: time, level: system,
+                       from: "(output.dump_strain_interval or (1 / 20) * loading.max_axial_strain) / loading.axial_strain_rate",
                        doc: "output.dump_strain_interval / axial_strain_rate"}
   stress_tolerance:   {unit: "1", level: system, from: consolidation.stress_tolerance}
   kinetic_energy_tolerance: {unit: "1", level: system, from: consolidation.kinetic_energy_tolerance}
+
+# Requirements on one run's scaled parameters, checked before it is rendered.
+render_checks:
+  - require: servo_velocity < neighbor_skin / (2.0 * timestep)
+    message: >-
+      servo velocity {servo_velocity:.3g} m/s must stay below skin / (2 dt) =
+      {neighbor_skin / (2.0 * timestep):.3g} m/s (LIGGGHTS refuses it); lower the confining
+      stress or the time step
+
+# The packing cgscale generates for each run (random sequential addition of discs in
+# [0, width] x [0, height] at radii shrunk by the packing's g; the deck grows them by
+# growth_ratio = 1 / g). Values are names of parameters; distribution reads a campaign key.
+packing:
+  width: width
+  height: height
+  porosity: porosity
+  distribution: keys.sample.radius.distribution
+  radius: {min: radius_min, max: radius_max, mean: radius_mean, std: radius_std}
+  growth_ratio: growth_ratio
+
+# Step counts, in order, from the scaled parameters (and the counts before): thermo and
+# dump intervals are whole multiples of each other, the loading a whole number of dump
+# intervals, growth a whole number of chunks of adapt_interval steps.
+steps:
+  thermo: ceil_steps(thermo_interval / timestep)
+  dump: ceil_steps(dump_interval / (thermo * timestep)) * thermo
+  growth_chunk: ceil_steps(growth_duration / (growth_chunks * adapt_interval * timestep)) * adapt_interval
+  growth: growth_chunk * growth_chunks
+  check: ceil_steps(check_interval / timestep)
+  check_max: ceil_steps(consolidation_max_duration / (check * timestep))
+  consolidation_max: check * check_max
+  loading: ceil_steps(loading_duration / (dump * timestep)) * dump
+
+# The run's time step, its inertial number I = rate d sqrt(rho / p) (quasi-static <= 1e-3)
+# and the most steps it can take (for the ETA: growth, the longest consolidation, loading).
+run:
+  timestep: timestep
+  inertial_number: inertial_number(axial_strain_rate, 2.0 * radius_mean, density, confining_stress)
+  planned_steps: growth + consolidation_max + loading
+
+# Every thermo column of the deck and the quantity whose factor scales it (verify compares
+# twin / factor against the original); plane: per unit thickness; floor: an absolute floor
+# of the relative deviation for columns that are ~0 (SI at h = 1; a number or an expression
+# over the h = 1 run's parameters).
+thermo:
+  Step: {}
+  phase: {}
+  Time: {quantity: time}
+  eps: {quantity: strain, floor: 1.0e-9}
+  s_left: {quantity: stress}
+  s_right: {quantity: stress}
+  s_top: {quantity: stress}
+  s_bot: {quantity: stress}
+  nc: {}
+  fn_mean: {quantity: contact_force}
+  fn_2d: {quantity: contact_force, plane: true}
+  ke: {quantity: kinetic_energy}
+  vrms_c: {quantity: velocity}
+  Atoms: {}
+  zmax: {quantity: length, floor: 1.0e-9}
+  vzmax: {quantity: velocity, floor: 1.0e-9}
+  rmin: {quantity: length}
+  rmax: {quantity: length}
+  w_s: {quantity: length}
+  h_s: {quantity: length}
+  conv: {}
+  q: {quantity: stress, floor: confining_stress}   # a difference of stresses ~ sigma_c: its rounding is relative to sigma_c
+  epsv: {quantity: strain, floor: 1.0e-9}
+
+# How a run's loading curve (curve.csv) is built: the thermo rows of phase `phase` from the
+# step of the marker `start.marker` for `start.steps` steps (boundary rows dropped), columns
+# renamed; the dump local's per-entry vector norm reduced per frame; derived columns.
+curve:
+  phase_column: phase
+  phase: 3
+  start: {marker: loading_start, step: step, steps: n_load}
+  x: strain
+  columns:
+    strain: eps
+    fn_mean: fn_mean
+    fn_2d: fn_2d
+    s_left: s_left
+    s_right: s_right
+    s_top: s_top
+    s_bot: s_bot
+    n_contacts: nc
+    deviator_stress: q
+    volumetric_strain: epsv
+  dump:
+    file: contacts.dump
+    vector: ["c_pgl[4]", "c_pgl[5]", "c_pgl[6]"]
+    mean_norm: fn_mean_exact
+    count: n_contacts_exact
+  derived:
+    fn_2d_exact: fn_mean_exact / thickness
+  order: [step, strain, fn_mean, fn_2d, s_left, s_right, s_top, s_bot, n_contacts,
+          fn_mean_exact, fn_2d_exact, n_contacts_exact, deviator_stress, volumetric_strain]
+
+# What the statistics are computed of, per run, from its curve over analysis.strain_window.
+# series: name -> curve column, the first the estimator, the others cross-checks and its
+# fallback when it has fewer than 3 points in the window. The first measure is the primary.
+measures:
+  average_contact_force:
+    quantity: contact_force
+    level: particle
+    unit: N
+    doc: >-
+      gradient of the mean normal contact force between spheres against axial strain (the
+      paper's measure; a 3D force of a monolayer, factor h^2 under exact). Series dump: the
+      exact arithmetic mean of |f_n| over the contacts of each dump frame; thermo: the deck's
+      centre-distance weighted mean (0.1-1.1 % off, a cross-check)
+    gradient: {x: strain, series: {dump: fn_mean_exact, thermo: fn_mean}}
+  average_contact_force_2d:
+    quantity: contact_force
+    level: particle
+    plane: true
+    unit: N/m
+    doc: the same per unit thickness, as PFC2D reports it (paper Eq. 35, factor h under exact)
+    gradient: {x: strain, series: {dump: fn_2d_exact, thermo: fn_2d}}
+  deviator_stress:
+    quantity: stress
+    level: system
+    unit: Pa
+    doc: >-
+      gradient of the deviator stress q = s_top - (s_left + s_right) / 2 against axial strain,
+      a stiffness of the sample (system level: coarse graining must keep it)
+    gradient: {x: strain, series: {thermo: deviator_stress}}
+  volumetric_strain:
+    quantity: strain
+    level: system
+    unit: "1"
+    doc: >-
+      gradient of the volumetric strain 1 - A / A0 (compression positive) against axial
+      strain: the dilatancy of the sample (system level)
+    gradient: {x: strain, series: {thermo: volumetric_strain}}
+
+# cgscale verify: thermo rows of this phase up to the horizon are compared step by step;
+# the measure is compared statistically over seeds.
+verify:
+  phase: 1
+  measure: average_contact_force

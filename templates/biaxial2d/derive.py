@@ -1,0 +1,98 @@
+"""Derivations of the biaxial2d template that are clearer as Python than as expressions.
+
+cgscale calls these from the ``from:`` expressions of ``template.yaml``; every public
+function defined here is available there by name. They receive h = 1 campaign values (SI)
+and return numbers; the scaling engine scales the parameters they feed.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Any
+
+from cgscale.packing import default_growth_ratio
+from cgscale.physics import rayleigh_time, wave_speed
+
+
+def transit_time(height: float, youngs_modulus: float, density: float) -> float:
+    """Time for a bar wave in the particle material to cross the sample height."""
+    return height / wave_speed(youngs_modulus, density)
+
+
+def radius_mean(radius: Any) -> float:
+    """Mean of the Gaussian before truncation; default (min + max) / 2."""
+    return radius.mean if radius.mean is not None else 0.5 * (radius.min + radius.max)
+
+
+def radius_std(radius: Any) -> float:
+    """Standard deviation: (max - min) / sqrt(12) for a uniform distribution; for a
+    Gaussian the given one, default (max - min) / 6."""
+    if radius.distribution == "uniform":
+        return (radius.max - radius.min) / 12**0.5
+    return radius.std if radius.std is not None else (radius.max - radius.min) / 6.0
+
+
+def growth_ratio(porosity: float) -> float:
+    """Final over initial radius of the radius growth: 1 / g of the packing (PFC's radius
+    expansion from the loose RSA packing at area fraction 0.42)."""
+    return 1.0 / default_growth_ratio(porosity)
+
+
+# ---------------------------------------------------------------- contact laws
+
+
+def sphere_mass(radius: float, density: float) -> float:
+    return density * 4.0 / 3.0 * math.pi * radius**3
+
+
+def contact_modulus(material: Any, sample: Any) -> float:
+    """The modulus that sets wave speeds and the servo speed limit: Young's modulus for
+    Hertz; for the linear law the PFC2D relation k_n = 2 t E_c of a disc contact of
+    thickness t (here the monolayer's t = 2 r_max), E_c = k_n / (4 r_max)."""
+    if material.contact == "hertz":
+        return material.youngs_modulus
+    return material.normal_stiffness / (4.0 * sample.radius.max)
+
+
+def tangential_stiffness(material: Any) -> float:
+    """k_t given, else k_n 2 (1 - nu) / (2 - nu): Mindlin's ratio of the tangential to the
+    normal stiffness of two elastic spheres in contact (0.82 at nu = 0.3), the linear
+    counterpart of the Hertz-Mindlin law that the hertz choice uses."""
+    if material.tangential_stiffness is not None:
+        return material.tangential_stiffness
+    nu = material.poisson_ratio
+    return material.normal_stiffness * 2.0 * (1.0 - nu) / (2.0 - nu)
+
+
+def damping_ratio(restitution: float) -> float:
+    """Damping ratio of a linear spring-dashpot whose restitution coefficient is e."""
+    if restitution >= 1.0:
+        return 0.0
+    ln_e = math.log(restitution)
+    return -ln_e / math.sqrt(math.pi**2 + ln_e**2)
+
+
+def normal_damping(material: Any, sample: Any) -> float:
+    """gamma_n = 2 zeta sqrt(m_eff k_n) (N s/m, absolute damping): restitution e exactly for
+    two spheres of the mean radius (m_eff = m / 2); pairs of other sizes get a little more or
+    less, as with any constant damping coefficient."""
+    m_eff = 0.5 * sphere_mass(radius_mean(sample.radius), material.density)
+    return 2.0 * damping_ratio(material.restitution) * math.sqrt(m_eff * material.normal_stiffness)
+
+
+def tangential_damping(material: Any, sample: Any) -> float:
+    """gamma_t with the same damping ratio in the tangential oscillation:
+    gamma_n sqrt(k_t / k_n)."""
+    ratio = tangential_stiffness(material) / material.normal_stiffness
+    return normal_damping(material, sample) * math.sqrt(ratio)
+
+
+def contact_time(material: Any, sample: Any) -> float:
+    """The time-step scale of the contact law: the Rayleigh time of the smallest sphere
+    (Hertz), or the undamped collision time pi sqrt(m_eff / k_n) of two smallest spheres
+    (linear)."""
+    r = sample.radius.min
+    if material.contact == "hertz":
+        return rayleigh_time(r, material.density, material.youngs_modulus, material.poisson_ratio)
+    m_eff = 0.5 * sphere_mass(r, material.density)
+    return math.pi * math.sqrt(m_eff / material.normal_stiffness)
