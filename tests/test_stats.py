@@ -230,7 +230,9 @@ def test_summary_holds_the_same_numbers_and_provenance(reported: Path) -> None:
     assert measures["deviator_stress"]["level"] == "system"
     assert {t["lambda_F"] for t in measures["deviator_stress"]["table3"]} == {1.0}
     primary = reported / "results" / "measures" / "average_contact_force"
-    assert (primary / "errors.csv").read_bytes() == (reported / "results" / "errors.csv").read_bytes()
+    assert (primary / "errors.csv").read_bytes() == (
+        reported / "results" / "errors.csv"
+    ).read_bytes()
     by_id = {s["run_id"]: s for s in summary["samples"]}
     for row in samples.itertuples(index=False):
         assert by_id[row.run_id]["gradient"] == pytest.approx(row.gradient, rel=1e-11)

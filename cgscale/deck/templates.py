@@ -123,7 +123,9 @@ class KeyDecl:
         what = (
             f"one of {', '.join(map(str, self.choices))}"
             if self.choices
-            else ("number" if self.unit == "1" else f"quantity [{self.unit}]") if self.unit else self.type
+            else ("number" if self.unit == "1" else f"quantity [{self.unit}]")
+            if self.unit
+            else self.type
         )
         limits = ", ".join(f"{op} {v:g}" for op, v in self.bounds.items())
         default = "required" if self.required else f"default {self.default!r}"
