@@ -1,0 +1,382 @@
+"""Templates as self-describing plugins: discovery, schema, a user's own template, the
+linear contact law and the periodic cell, with the real LIGGGHTS where it matters."""
+
+from __future__ import annotations
+
+import json
+import math
+import shutil
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+import pytest
+import yaml
+from typer.testing import CliRunner
+
+from cgscale.cli import app
+from cgscale.deck import templates as templates_module
+from cgscale.deck.expressions import ExpressionError, evaluate, format_message, names_in
+from cgscale.deck.render import render_campaign
+from cgscale.deck.templates import load_template, resolve_template
+from cgscale.errors import SpecError, TemplateError
+from cgscale.spec.load import load_campaign, parse_campaign
+
+from .conftest import ROOT, need_liggghts
+
+TINY = ROOT / "tests" / "campaigns" / "tiny.yaml"
+BUILTIN = ROOT / "templates"
+
+
+def _tiny(**changes: object) -> dict:
+    """tiny.yaml as a mapping, with top-level keys or ``section.key`` entries changed."""
+    raw = yaml.safe_load(TINY.read_text())
+    for dotted, value in changes.items():
+        node = raw
+        *parents, last = dotted.split(".")
+        for part in parents:
+            node = node.setdefault(part, {})
+        if value is None:
+            node.pop(last, None)
+        else:
+            node[last] = value
+    return raw
+
+
+def _write(path: Path, raw: dict) -> Path:
+    path.write_text(yaml.safe_dump(raw, sort_keys=False))
+    return path
+
+
+# ---------------------------------------------------------------- expressions
+
+
+def test_expressions_compute_and_refuse() -> None:
+    scope = {"a": 2.0, "s": {"r": {"min": 0.5, "mean": None}}, "w": [0.0, 0.5]}
+    assert evaluate("2 * s.r.min + a ** 2", scope) == 5.0
+    assert evaluate("s.r.mean or 3", scope) == 3
+    assert evaluate("1 if s.r.mean is None else 2", scope) == 1
+    assert evaluate("w[1] <= a and not a < 1", scope) is True
+    assert evaluate("sqrt(pi) * 0 + rayleigh_time(0.02, 2650, 1e8, 0.3)", scope) > 0
+    assert evaluate("ceil_steps(3.0000000000001)", {}) == 3
+    assert names_in("2 * s.r.min + sqrt(a)") == {"s.r.min", "a"}
+    for bad, why in (
+        ("a.__class__", "not allowed"),
+        ("[x for x in w]", "not allowed"),
+        ("max(a, key=a)", "keyword"),
+        ("b + 1", "'b' is not defined"),
+        ("s.r.max", "not defined"),
+        ("a / 0", "division"),
+        ("lambda: 1", "not allowed"),
+        ("1 +", "not a valid expression"),
+    ):
+        with pytest.raises(ExpressionError, match=why):
+            evaluate(bad, scope)
+    assert format_message("{a / 4:.2f} m and {w[1]:g}", scope) == "0.50 m and 0.5"
+
+
+# ---------------------------------------------------------------- discovery and listing
+
+
+def test_templates_json_lists_the_builtins() -> None:
+    result = CliRunner().invoke(app, ["templates", "--json"])
+    assert result.exit_code == 0, result.output
+    found = {t["name"]: t for t in json.loads(result.stdout)["templates"]}
+    assert {"biaxial2d", "biaxial2d_periodic"} <= set(found)
+    for name in ("biaxial2d", "biaxial2d_periodic"):
+        assert found[name]["source"] == "builtin" and found[name]["error"] is None
+        assert "average_contact_force" in found[name]["measures"]
+        assert "deviator_stress" in found[name]["measures"]
+
+
+def test_templates_show_prints_keys_parameters_and_measures() -> None:
+    result = CliRunner().invoke(app, ["templates", "show", "biaxial2d", "--json"])
+    assert result.exit_code == 0, result.output
+    info = json.loads(result.stdout)
+    keys = {k["key"]: k for k in info["keys"]}
+    assert keys["material.contact"]["accepts"].startswith("one of hertz, hooke")
+    assert "required" in keys["sample.width"]["accepts"]
+    params = {p["name"]: p for p in info["parameters"]}
+    assert params["normal_stiffness"]["when"] == "material.contact == 'hooke'"
+    assert params["timestep"]["quantity"] == "time_step"
+    assert info["measures"]["deviator_stress"]["level"] == "system"
+    text = CliRunner().invoke(app, ["templates", "show", "biaxial2d_periodic"])
+    assert text.exit_code == 0 and "volumetric_strain" in text.stdout
+    missing = CliRunner().invoke(app, ["templates", "show", "biaxial3d"])
+    assert missing.exit_code == 2 and "did you mean 'biaxial2d'" in missing.stderr
+
+
+def test_template_path_variable_comes_before_the_builtins(tmp_path: Path, monkeypatch) -> None:
+    shutil.copytree(BUILTIN / "biaxial2d", tmp_path / "mine" / "biaxial2d")
+    shutil.copytree(BUILTIN / "biaxial2d", tmp_path / "mine" / "drum")
+    monkeypatch.setenv("CGSCALE_TEMPLATE_PATH", str(tmp_path / "mine"))
+    found = {f.name: f for f in templates_module.available()}
+    assert found["biaxial2d"].source == "env"
+    assert (
+        found["biaxial2d"].shadowed == (BUILTIN.resolve() / "biaxial2d",)
+        or found["biaxial2d"].shadowed[0].resolve() == (BUILTIN / "biaxial2d").resolve()
+    )
+    assert found["drum"].path == tmp_path / "mine" / "drum"
+    assert resolve_template("drum").source == "env"
+    spec = parse_campaign(yaml.safe_dump(_tiny(template="drum")), tmp_path / "c.yaml")
+    assert spec.template == "drum"
+
+
+def test_an_edit_of_the_template_changes_the_run_ids(tmp_path: Path) -> None:
+    folder = tmp_path / "mine"
+    shutil.copytree(BUILTIN / "biaxial2d", folder)
+    campaign = _write(tmp_path / "c.yaml", _tiny(template="./mine"))
+    from cgscale.expand import expand
+
+    spec = load_campaign(campaign)
+    first = [p.run_id for p in expand(spec)]
+    deck = folder / "in.biaxial2d.j2"
+    deck.write_text(deck.read_text() + "# an edit\n")
+    assert [p.run_id for p in expand(spec)] != first
+    assert expand(spec)[0].statepoint["template"] == "mine"
+
+
+# ---------------------------------------------------------------- bad templates, bad keys
+
+
+@pytest.mark.parametrize(
+    ("edit", "needle"),
+    [
+        (lambda t: t.update(bogus=1), "unknown sections ['bogus']"),
+        (lambda t: t["parameters"]["width"].pop("level"), "parameters.width: level must be"),
+        (lambda t: t["parameters"]["width"].update({"from": "sample.width +"}), "not a valid"),
+        (lambda t: t["keys"]["sample"]["keys"]["width"].pop("unit"), "give a unit"),
+        (lambda t: t["measures"]["deviator_stress"].pop("gradient"), "give exactly one of"),
+        (lambda t: t["keys"].update(analysis={"keys": {"x": {"unit": "m"}}}), "cgscale owns"),
+        (lambda t: t.update(deck="nothing"), "deck: must name the deck"),
+        (lambda t: t["parameters"]["width"].update(quantity="lenght"), "did you mean 'length'"),
+    ],
+)
+def test_a_malformed_template_is_one_line_exit_2(tmp_path: Path, edit, needle: str) -> None:
+    folder = tmp_path / "broken"
+    shutil.copytree(BUILTIN / "biaxial2d", folder)
+    raw = yaml.safe_load((folder / "template.yaml").read_text())
+    edit(raw)
+    (folder / "template.yaml").write_text(yaml.safe_dump(raw))
+    campaign = _write(tmp_path / "c.yaml", _tiny(template="./broken"))
+    result = CliRunner().invoke(app, ["expand", str(campaign)])
+    assert result.exit_code == 2, result.output
+    line = result.stderr.strip()
+    assert len(line.splitlines()) == 1 and needle in line, line
+    assert f"{campaign}:2: template:" in line
+
+
+@pytest.mark.parametrize(
+    ("changes", "key", "needle"),
+    [
+        ({"material.contact": "linear"}, "material.contact", "expected 'hertz' or 'hooke'"),
+        ({"material.contact": "hooke"}, "material.normal_stiffness", "for contact hooke"),
+        ({"material.youngs_modulus": None}, "material.youngs_modulus", "for contact hertz"),
+        ({"material.normal_stiffness": "1e6 N/m"}, "material.normal_stiffness", "only contact"),
+        (
+            {"material.normal_stiffness": "1e6 Pa", "material.contact": "hooke"},
+            "material.normal_stiffness",
+            "dimension",
+        ),
+    ],
+)
+def test_template_keys_give_the_one_line_error(
+    tmp_path: Path, changes: dict, key: str, needle: str
+) -> None:
+    campaign = _write(tmp_path / "c.yaml", _tiny(**changes))
+    with pytest.raises(SpecError) as info:
+        load_campaign(campaign)
+    assert info.value.key == key, str(info.value)
+    assert needle in str(info.value)
+    assert str(info.value).startswith(f"{campaign}:")
+
+
+def test_undeclared_key_in_a_deck_fails_at_render(tmp_path: Path) -> None:
+    folder = tmp_path / "mine"
+    shutil.copytree(BUILTIN / "biaxial2d", folder)
+    deck = folder / "in.biaxial2d.j2"
+    deck.write_text(deck.read_text() + "# {{ keys.material.colour }}\n")
+    campaign = _write(tmp_path / "c.yaml", _tiny(template="./mine"))
+    result = CliRunner().invoke(app, ["render", str(campaign), "--out", str(tmp_path / "out")])
+    assert result.exit_code == 1
+    assert "colour" in result.stderr and len(result.stderr.strip().splitlines()) == 1
+
+
+def test_extends_merges_and_removes(tmp_path: Path) -> None:
+    periodic = load_template("biaxial2d_periodic")
+    walled = load_template("biaxial2d")
+    assert set(walled.declarations) - set(periodic.declarations) == {
+        "box_margin",
+        "plate_overhang",
+        "wall_friction",
+        "loading_gain",
+        "unreachable_factor",
+    }
+    assert periodic.keys.keys() == walled.keys.keys()
+    assert periodic.measures.keys() == walled.measures.keys()
+    assert periodic.functions.keys() == walled.functions.keys()
+    assert periodic.content_hash != walled.content_hash
+    a, b = tmp_path / "a", tmp_path / "b"
+    shutil.copytree(BUILTIN / "biaxial2d", a)
+    shutil.copytree(BUILTIN / "biaxial2d", b)
+    for me, other in ((a, "../b"), (b, "../a")):
+        raw = yaml.safe_load((me / "template.yaml").read_text())
+        raw["extends"] = other
+        (me / "template.yaml").write_text(yaml.safe_dump(raw))
+    with pytest.raises(TemplateError, match="cycle"):
+        templates_module.load_template_dir(a)
+
+
+# ---------------------------------------------------------------- a user's own template, for real
+
+
+@pytest.mark.liggghts
+def test_a_copied_renamed_edited_template_runs_by_relative_path(tmp_path: Path) -> None:
+    """The researcher's case: biaxial2d copied out of the package, renamed, given a key and
+    a measure of its own, run by a campaign that names it by a path relative to itself."""
+    need_liggghts()
+    folder = tmp_path / "studies" / "my_templates" / "squeeze"
+    shutil.copytree(BUILTIN / "biaxial2d", folder)
+    (folder / "in.squeeze.j2").write_text(
+        (folder / "in.biaxial2d.j2").read_text().replace("biaxial2d", "squeeze")
+    )
+    (folder / "in.biaxial2d.j2").unlink()
+    raw = yaml.safe_load((folder / "template.yaml").read_text())
+    raw["deck"] = "in.squeeze"
+    # a key of its own (the platens' friction, under a new section), and a measure
+    raw["keys"]["platens"] = {"keys": {"friction": {"unit": "1", "ge": 0, "default": 0.1}}}
+    raw["parameters"]["wall_friction"]["from"] = "platens.friction"
+    raw["measures"]["axial_stress_at_end"] = {
+        "quantity": "stress",
+        "level": "system",
+        "unit": "Pa",
+        "value": {"x": "strain", "at": 0.005, "series": {"thermo": "s_top"}},
+    }
+    (folder / "template.yaml").write_text(yaml.safe_dump(raw, sort_keys=False))
+    campaign = tmp_path / "studies" / "campaign.yaml"
+    _write(
+        campaign,
+        _tiny(
+            campaign="mine",
+            template="./my_templates/squeeze",
+            scale_factors=[1, 2],
+            seeds=2,
+            **{"platens.friction": 0.2, "loading.max_axial_strain": 0.006},
+        ),
+    )
+    result = CliRunner().invoke(app, ["run", str(campaign), "--out", str(tmp_path / "out")])
+    assert result.exit_code == 0, result.output
+    root = tmp_path / "out" / "mine"
+    runs = sorted((root / "runs").iterdir())
+    assert len(runs) == 4
+    record = json.loads((runs[0] / "statepoint.json").read_text())
+    assert record["statepoint"]["template"] == "squeeze"
+    assert record["template_source"] == "path"
+    assert record["statepoint"]["parameters"]["wall_friction"] == 0.2
+    assert "0.2" in (runs[0] / "in.squeeze").read_text().split("mu_wall")[1].split("\n")[0]
+    summary = json.loads((root / "results" / "summary.json").read_text())
+    assert "axial_stress_at_end" in summary["measures"]
+    samples = pd.read_csv(root / "results" / "measures" / "axial_stress_at_end" / "samples.csv")
+    assert len(samples) == 4
+    for row in samples.itertuples():
+        curve = pd.read_csv(root / "runs" / row.run_id / "curve.csv")
+        curve = curve.dropna(subset=["s_top"]).sort_values("strain")
+        assert row.gradient == pytest.approx(np.interp(0.005, curve.strain, curve.s_top))
+    table = pd.read_csv(root / "results" / "measures" / "axial_stress_at_end" / "table3.csv")
+    assert set(table["lambda_F"]) == {1.0}  # system level in coarse_grain: kept
+
+
+# ---------------------------------------------------------------- the linear contact law
+
+
+@pytest.mark.liggghts
+def test_hooke_rules_differ_in_deck_and_gradient(tmp_path: Path) -> None:
+    need_liggghts()
+    raw = _tiny(
+        campaign="hooke",
+        rule=["exact", "sakai_cgm"],
+        scale_factors=[1, 2],
+        seeds=1,
+        **{
+            "material.contact": "hooke",
+            "material.normal_stiffness": "1e6 N/m",
+            "material.youngs_modulus": None,
+        },
+    )
+    campaign = _write(tmp_path / "hooke.yaml", raw)
+    result = CliRunner().invoke(app, ["run", str(campaign), "--out", str(tmp_path)])
+    assert result.exit_code == 0, result.output
+    root = tmp_path / "hooke"
+    index = json.loads((root / "campaign.json").read_text())
+    by = {(r["rule"], r["factor"]): r["run_id"] for r in index["runs"]}
+    decks = {k: (root / "runs" / v / "in.biaxial2d").read_text() for k, v in by.items()}
+
+    def value(deck: str, name: str) -> float:
+        line = next(x for x in deck.splitlines() if x.startswith(f"variable {name} "))
+        return float(line.split()[-1])
+
+    for rule in ("exact", "sakai_cgm"):
+        assert "hooke/stiffness" in decks[(rule, 2.0)] and "youngsModulus" not in decks[(rule, 2.0)]
+    kn = {k: value(d, "kn") for k, d in decks.items()}
+    assert kn[("exact", 2.0)] / kn[("exact", 1.0)] == pytest.approx(2.0)
+    assert kn[("sakai_cgm", 2.0)] / kn[("sakai_cgm", 1.0)] == pytest.approx(1.0)
+    assert decks[("exact", 2.0)] != decks[("sakai_cgm", 2.0)]
+    samples = pd.read_csv(root / "results" / "samples.csv").set_index(["rule", "h"])
+    g_exact, g_sakai = (
+        samples.loc[("exact", 2.0), "gradient"],
+        samples.loc[("sakai_cgm", 2.0), "gradient"],
+    )
+    assert not math.isclose(g_exact, g_sakai, rel_tol=1e-3)
+    # the linear law's stiffness kept under sakai_cgm: a softer system than exact's
+    assert g_sakai < g_exact
+
+
+# ---------------------------------------------------------------- the periodic cell
+
+
+@pytest.mark.liggghts
+def test_periodic_cell_holds_the_lateral_stress(tmp_path: Path) -> None:
+    need_liggghts()
+    campaign = _write(
+        tmp_path / "p.yaml", _tiny(campaign="periodic", template="biaxial2d_periodic", seeds=2)
+    )
+    rendered = render_campaign(load_campaign(campaign), tmp_path)
+    files = {p.name for p in rendered[0].run_dir.iterdir()}
+    assert "in.biaxial2d_periodic" in files and not any(f.endswith(".stl") for f in files)
+    data = (rendered[0].run_dir / "particles.data").read_text()
+    assert "\n0.0 0.6 xlo xhi" in data
+    result = CliRunner().invoke(app, ["run", str(campaign), "--out", str(tmp_path)])
+    assert result.exit_code == 0, result.output
+    for run in rendered:
+        curve = pd.read_csv(run.run_dir / "curve.csv").dropna(subset=["s_left"])
+        assert len(curve) >= 50
+        assert (curve["s_left"] / 1e5 - 1).abs().max() < 0.02  # lateral held within 2 %
+        assert curve["s_top"].iloc[-1] > 1.1e5  # loaded axially
+        assert curve["volumetric_strain"].abs().max() > 0
+        q = curve["s_top"] - 0.5 * (curve["s_left"] + curve["s_right"])
+        assert np.allclose(curve["deviator_stress"], q, rtol=1e-6, atol=1.0)
+
+
+@pytest.mark.liggghts
+def test_periodic_exact_twins_pass_verify(tmp_path: Path) -> None:
+    need_liggghts()
+    campaign = _write(
+        tmp_path / "p.yaml",
+        _tiny(
+            campaign="pv",
+            template="biaxial2d_periodic",
+            seeds=2,
+            mode="exact",
+            **{"loading.max_axial_strain": 0.005},
+        ),
+    )
+    args = ["verify", str(campaign), "--out", str(tmp_path), "--factors", "2", "--json"]
+    result = CliRunner().invoke(app, args)
+    assert result.exit_code == 0, result.output
+    data = json.loads(result.stdout)
+    assert data["passed"] and data["measure"] == "average_contact_force"
+    for pair in data["pairs"]:
+        assert pair["ok"] and pair["thermo_max_deviation"] < 1e-7
+        # the cell's remapping is not exact in binary at h = 2 (the walled deck is): the
+        # twins drift apart after the deterministic horizon, a little
+        assert pair["ratio"] == pytest.approx(1.0, abs=0.05)
