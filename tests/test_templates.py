@@ -112,10 +112,8 @@ def test_template_path_variable_comes_before_the_builtins(tmp_path: Path, monkey
     monkeypatch.setenv("CGSCALE_TEMPLATE_PATH", str(tmp_path / "mine"))
     found = {f.name: f for f in templates_module.available()}
     assert found["biaxial2d"].source == "env"
-    assert (
-        found["biaxial2d"].shadowed == (BUILTIN.resolve() / "biaxial2d",)
-        or found["biaxial2d"].shadowed[0].resolve() == (BUILTIN / "biaxial2d").resolve()
-    )
+    shadowed = [p.resolve() for p in found["biaxial2d"].shadowed]
+    assert shadowed == [(BUILTIN / "biaxial2d").resolve()]
     assert found["drum"].path == tmp_path / "mine" / "drum"
     assert resolve_template("drum").source == "env"
     spec = parse_campaign(yaml.safe_dump(_tiny(template="drum")), tmp_path / "c.yaml")
