@@ -23,14 +23,17 @@ def report(
     measure: Annotated[
         str | None,
         typer.Option(
-            help="Force measure: average_contact_force (3D, default) or "
-            "average_contact_force_2d (per unit thickness, as the paper's PFC2D)."
+            help="Primary measure (of the template's measures: `cgscale templates show NAME`); "
+            "default: the template's first."
         ),
     ] = None,
     series: Annotated[
-        str,
-        typer.Option(help="Force series of the gradient: dump (exact mean) or thermo."),
-    ] = "dump",
+        str | None,
+        typer.Option(
+            help="Series of the primary measure to use alone (e.g. dump or thermo); "
+            "default: its first, with the others as fallbacks."
+        ),
+    ] = None,
     figures: Annotated[
         bool, typer.Option("--figures/--no-figures", help="Draw Figures 4-6.")
     ] = True,

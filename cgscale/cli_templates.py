@@ -79,7 +79,7 @@ def templates_show(
 ) -> None:
     """Print a template's campaign keys, deck parameters, steps and measures.
 
-    Example: cgscale templates show biaxial2d
+    Example: cgscale templates show ./my_templates/drum --json
     """
     from cgscale.deck.templates import describe, resolve_template
 

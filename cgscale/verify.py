@@ -25,9 +25,10 @@ row is at most :data:`THERMO_TOLERANCE` (1e-6, fixed). It does not depend on ``T
 twin agrees to rounding (the thermo output has 10 significant digits, ~5e-10), any rule
 that breaks similarity or changes time step / Rayleigh time is off by far more than 1e-6.
 
-(b) **The measure, statistically.** The gradient G of the average contact force
-against axial strain (:func:`cgscale.stats.fit_gradient` over ``analysis.strain_window``),
-over lambda_F(h) of the template's force measure ``average_contact_force``:
+(b) **The measure, statistically.** The template's ``verify.measure`` G (for the biaxial
+tests the gradient of the average contact force against axial strain,
+:func:`cgscale.stats.fit_measure` over ``analysis.strain_window``), over lambda_F(h), the
+rule's factor of the measure's quantity:
 ``r = G_h / (lambda_F(h) G_1)`` per seed, their mean and standard error over seeds.
 Criterion: ``|mean r - 1| <= T + 2 SE``. The slack: after the deterministic horizon the
 chaotic granular dynamics amplify rounding differences (a factor h that is not a power of 2
@@ -94,7 +95,7 @@ def thermo_columns(
     """The template's thermo columns (``thermo:`` of template.yaml) as :class:`Column`.
 
     A ``floor`` may be an expression over the h = 1 run's ``parameters``
-    (``1e-3 * confining_stress``); without them such a floor counts as 0.
+    (``1e-3 * some_stress``); without them such a floor counts as 0.
     """
     out: dict[str, Column] = {}
     for name, decl in template.thermo.items():

@@ -378,3 +378,16 @@ def test_periodic_exact_twins_pass_verify(tmp_path: Path) -> None:
         # the cell's remapping is not exact in binary at h = 2 (the walled deck is): the
         # twins drift apart after the deterministic horizon, a little
         assert pair["ratio"] == pytest.approx(1.0, abs=0.05)
+
+
+def test_the_core_names_no_template() -> None:
+    """No module of cgscale/ names a template or one of its parameters: deck knowledge lives
+    in the template folders."""
+    needles = ("biaxial2d", "s_left", "fn_mean", "confining_stress")
+    offenders = [
+        f"{path.relative_to(ROOT)}: {needle}"
+        for path in sorted((ROOT / "cgscale").rglob("*.py"))
+        for needle in needles
+        if needle in path.read_text(encoding="utf-8")
+    ]
+    assert offenders == []

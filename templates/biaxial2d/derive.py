@@ -47,11 +47,11 @@ def sphere_mass(radius: float, density: float) -> float:
 
 def contact_modulus(material: Any, sample: Any) -> float:
     """The modulus that sets wave speeds and the servo speed limit: Young's modulus for
-    Hertz; for the linear law the PFC2D relation k_n = 2 t E_c of a disc contact of
-    thickness t (here the monolayer's t = 2 r_max), E_c = k_n / (4 r_max)."""
+    Hertz; for the linear law rho c^2 of a chain of spheres of the mean radius r joined by
+    k_n springs, whose long-wave speed is c = 2 r sqrt(k_n / m): E = 3 k_n / (pi r)."""
     if material.contact == "hertz":
         return material.youngs_modulus
-    return material.normal_stiffness / (4.0 * sample.radius.max)
+    return 3.0 * material.normal_stiffness / (math.pi * radius_mean(sample.radius))
 
 
 def tangential_stiffness(material: Any) -> float:
