@@ -155,7 +155,7 @@ def test_a_malformed_template_is_one_line_exit_2(tmp_path: Path, edit, needle: s
     shutil.copytree(BUILTIN / "biaxial2d", folder)
     raw = yaml.safe_load((folder / "template.yaml").read_text())
     edit(raw)
-    (folder / "template.yaml").write_text(yaml.safe_dump(raw))
+    (folder / "template.yaml").write_text(yaml.safe_dump(raw, sort_keys=False))
     campaign = _write(tmp_path / "c.yaml", _tiny(template="./broken"))
     result = CliRunner().invoke(app, ["expand", str(campaign)])
     assert result.exit_code == 2, result.output
@@ -220,7 +220,7 @@ def test_extends_merges_and_removes(tmp_path: Path) -> None:
     for me, other in ((a, "../b"), (b, "../a")):
         raw = yaml.safe_load((me / "template.yaml").read_text())
         raw["extends"] = other
-        (me / "template.yaml").write_text(yaml.safe_dump(raw))
+        (me / "template.yaml").write_text(yaml.safe_dump(raw, sort_keys=False))
     with pytest.raises(TemplateError, match="cycle"):
         templates_module.load_template_dir(a)
 
@@ -391,3 +391,79 @@ def test_the_core_names_no_template() -> None:
         if needle in path.read_text(encoding="utf-8")
     ]
     assert offenders == []
+
+
+def _readme_template() -> str:
+    text = (ROOT / "README.md").read_text(encoding="utf-8")
+    section = text[text.index("## Writing a template") :]
+    return section[
+        section.index("```yaml\n") + 8 : section.index("\n```", section.index("```yaml"))
+    ]
+
+
+def test_the_readme_template_example_is_a_valid_template(tmp_path: Path) -> None:
+    """The worked example of the README loads, validates campaigns and plans runs."""
+    folder = tmp_path / "drum"
+    folder.mkdir()
+    (folder / "template.yaml").write_text(_readme_template())
+    (folder / "in.drum.j2").write_text(
+        "variable R index {{ p.drum_radius }}\nrun {{ steps.run }}\n"
+        'print "CGSCALE drum_done step=$(step)"\n'
+    )
+    template = templates_module.load_template_dir(folder)
+    assert list(template.measures) == ["mean_torque"]
+    assert template.conditions == {"kn": "material.contact == 'hooke'"}
+    campaign = {
+        "campaign": "drum",
+        "template": "./drum",
+        "mode": "coarse_grain",
+        "rule": "exact",
+        "scale_factors": [1, 2],
+        "seeds": 1,
+        "drum": {"radius": "0.5 m", "fill": 0.3},
+        "particles": {"radius": "5 mm"},
+        "material": {"density": "2500 kg/m^3", "youngs_modulus": "10 MPa"},
+    }
+    path = _write(tmp_path / "drum.yaml", campaign)
+    from cgscale.expand import expand
+
+    plans = expand(load_campaign(path))
+    assert [p.factor for p in plans] == [1.0, 2.0]
+    assert plans[1].parameters["radius"] == 2 * plans[0].parameters["radius"]
+    assert plans[1].parameters["drum_radius"] == 0.5  # system level kept
+    assert "kn" not in plans[0].parameters
+    assert plans[0].planned_steps == plans[0].steps["run"] > 0
+    campaign["drum"]["fill"] = 0.8
+    with pytest.raises(SpecError, match="leaves no room to tumble"):
+        load_campaign(_write(tmp_path / "full.yaml", campaign))
+    campaign["drum"]["fill"] = 0.3
+    campaign["material"]["contact"] = "hooke"
+    with pytest.raises(SpecError, match="required for contact hooke"):
+        load_campaign(_write(tmp_path / "hooke.yaml", campaign))
+    rendered = render_campaign(load_campaign(path), tmp_path / "out")
+    assert (rendered[0].run_dir / "in.drum").read_text().startswith("variable R index 0.5\n")
+
+
+@pytest.mark.parametrize(
+    ("section", "entry", "text", "needle"),
+    [
+        ("parameters", "width", "sample.widht", "did you mean 'sample.width'"),
+        ("parameters", "width", "samples.width", "not a campaign key"),
+        ("steps", "thermo", "ceil_steps(thermo_intervall / timestep)", "thermo_interval"),
+        ("run", "timestep", "time_step", "did you mean 'timestep'"),
+    ],
+)
+def test_a_misspelt_name_in_an_expression_fails_when_loaded(
+    tmp_path: Path, section: str, entry: str, text: str, needle: str
+) -> None:
+    folder = tmp_path / "typo"
+    shutil.copytree(BUILTIN / "biaxial2d", folder)
+    raw = yaml.safe_load((folder / "template.yaml").read_text())
+    if section == "parameters":
+        raw["parameters"][entry]["from"] = text
+    else:
+        raw[section][entry] = text
+    (folder / "template.yaml").write_text(yaml.safe_dump(raw, sort_keys=False))
+    with pytest.raises(TemplateError) as info:
+        templates_module.load_template_dir(folder)
+    assert needle in str(info.value) and f"{section}.{entry}" in str(info.value)

@@ -5,6 +5,8 @@ A template folder holds the Jinja deck (``<deck>.j2``), any other ``*.j2`` files
 public functions its expressions may call, and ``template.yaml`` declaring (README,
 "Writing a template"):
 
+- ``extends``: a template it starts from (mappings merged, ``null`` removes an entry);
+- ``phases``: the deck's phases by name, the value of its thermo phase column in each;
 - ``keys``: the campaign sections and keys it accepts (unit or type, default, range, help);
 - ``checks``: requirements across keys, each with the key path it is reported at;
 - ``parameters``: every deck parameter with its quantity (or unit), level and ``from``, an
@@ -65,6 +67,7 @@ SECTIONS = {
     "curve",
     "measures",
     "verify",
+    "phases",
 }
 #: Campaign keys cgscale itself owns; a template cannot declare a section of these names.
 CORE_KEYS = {
@@ -220,6 +223,8 @@ class Template:
     deck: str
     completion: dict[str, str]
     outputs: tuple[str, ...] = ()
+    phases: dict[str, Any] = field(default_factory=dict)
+    """Name -> value of the thermo phase column in that phase (``growth: 1`` ...)."""
     functions: dict[str, Callable[..., Any]] = field(default_factory=dict, repr=False)
 
     def files(self) -> list[Path]:
@@ -445,6 +450,18 @@ class _Reader:
         )
 
 
+def _with_phase(
+    section: dict[str, Any], phases: dict[str, Any], reader: _Reader, entry: str
+) -> dict[str, Any]:
+    """``phase: loading`` (a name of ``phases``) as its value; a number is kept."""
+    phase = section.get("phase")
+    if isinstance(phase, str):
+        if phase not in phases:
+            raise reader.fail(f"{entry}.phase", f"{phase!r} is not one of phases: {list(phases)}")
+        return {**section, "phase": phases[phase], "phase_name": phase}
+    return section
+
+
 def _load_module(path: Path, digest: str) -> dict[str, Callable[..., Any]]:
     file = path / DERIVE_MODULE
     if not file.is_file():
@@ -574,7 +591,11 @@ def _load(path: Path, digest: str, source: str) -> Template:
         name: reader.measure(name, value)
         for name, value in reader.mapping(raw.get("measures"), "measures").items()
     }
-    return Template(
+    phases = reader.mapping(raw.get("phases"), "phases")
+    for name, value in phases.items():
+        if isinstance(value, bool) or not isinstance(value, int | float):
+            raise reader.fail(f"phases.{name}", "the value of the phase column in this phase")
+    template = Template(
         name=path.name,
         path=path,
         source=source,
@@ -589,9 +610,10 @@ def _load(path: Path, digest: str, source: str) -> Template:
         steps=steps,
         run=run,
         thermo=thermo,
-        curve=reader.mapping(raw.get("curve"), "curve"),
+        phases=phases,
+        curve=_with_phase(reader.mapping(raw.get("curve"), "curve"), phases, reader, "curve"),
         measures=measures,
-        verify=reader.mapping(raw.get("verify"), "verify"),
+        verify=_with_phase(reader.mapping(raw.get("verify"), "verify"), phases, reader, "verify"),
         content_hash=digest,
         deck=deck,
         completion={
@@ -600,6 +622,83 @@ def _load(path: Path, digest: str, source: str) -> Template:
         outputs=tuple(str(v) for v in raw.get("outputs") or ()),
         functions=functions,
     )
+    _check_names(template, reader)
+    return template
+
+
+def _key_paths(keys: dict[str, SectionDecl]) -> set[str]:
+    paths: set[str] = set()
+
+    def walk(entry: KeyDecl | SectionDecl) -> None:
+        paths.add(".".join(entry.path))
+        if isinstance(entry, SectionDecl):
+            for child in entry.keys.values():
+                walk(child)
+
+    for section in keys.values():
+        walk(section)
+    return paths
+
+
+def _check_names(template: Template, reader: _Reader) -> None:
+    """Every name an expression reads exists: a key, a parameter, a step or a function.
+
+    Caught when the template is loaded, so that a misspelt key is one line naming the entry
+    rather than a failure in the middle of a campaign.
+    """
+    from cgscale.deck.expressions import CONSTANTS, FUNCTIONS, names_in
+
+    keys = _key_paths(template.keys) | set(CORE_KEYS)
+    callables = set(FUNCTIONS) | set(template.functions) | set(CONSTANTS)
+
+    def known_key(name: str) -> bool:
+        parts = name.split(".")
+        if parts[0] in CORE_KEYS:
+            return True  # cgscale's own sections: validated by its model
+        return name in keys  # a declared section or key, exactly
+
+    def check(text: Any, entry: str, params: set[str] | None) -> None:
+        if not isinstance(text, str):
+            return
+        for name in sorted(names_in(text)):
+            head = name.split(".")[0]
+            if head in callables:
+                continue
+            if params is None:
+                ok = known_key(name)
+                valid = "a campaign key of keys: (or a section of cgscale's)"
+            else:
+                ok = head in params or (head == "keys" and known_key(name[5:]))
+                valid = "a parameter, an earlier step or keys.<campaign key>"
+            if not ok:
+                from cgscale.suggest import did_you_mean
+
+                pool = sorted(keys) if params is None else sorted(params)
+                raise reader.fail(
+                    entry,
+                    f"{text!r} reads {name!r}{did_you_mean(name, pool)}, which is not {valid}",
+                )
+
+    for name, source in template.sources.items():
+        check(source, f"parameters.{name}.from", None)
+        check(template.conditions.get(name), f"parameters.{name}.when", None)
+    for index, c in enumerate(template.checks):
+        check(c.require, f"checks[{index}].require", None)
+    params = set(template.declarations)
+    for index, c in enumerate(template.render_checks):
+        check(c.require, f"render_checks[{index}].require", params)
+    known = set(params)
+    for name, text in template.steps.items():
+        check(text, f"steps.{name}", known)
+        known.add(name)
+    for name, text in template.run.items():
+        check(text, f"run.{name}", known)
+    for name, text in template.packing.items():
+        if isinstance(text, dict):
+            for sub, value in text.items():
+                check(value, f"packing.{name}.{sub}", params)
+        else:
+            check(text, f"packing.{name}", params)
 
 
 def load_template_dir(path: Path, source: str = "path") -> Template:
@@ -704,6 +803,7 @@ def describe(template: Template) -> dict[str, Any]:
             }
             for name, d in template.declarations.items()
         ],
+        "phases": dict(template.phases),
         "steps": dict(template.steps),
         "measures": {name: m.to_json() for name, m in template.measures.items()},
         "outputs": list(template.outputs),

@@ -22,6 +22,10 @@ completion: {marker: loading_done}
 # Files a finished run must have written, besides screen.txt and log.liggghts.
 outputs: [contacts.dump, particles_start.dump, particles_end.dump]
 
+# The deck's phases: the value of its thermo column `phase` in each (markers
+# `CGSCALE growth_done`, `consolidation_done`, `loading_start`, `loading_done` between them).
+phases: {growth: 1, consolidation: 2, loading: 3}
+
 # ---------------------------------------------------------------- campaign keys
 # A leaf has a unit (a quantity: "100 kPa" or a bare SI number) or a type (integer,
 # string, bool) or choices; no default means required; gt/ge/lt/le bound it.
@@ -301,7 +305,7 @@ thermo:
 # renamed; the dump local's per-entry vector norm reduced per frame; derived columns.
 curve:
   phase_column: phase
-  phase: 3
+  phase: loading
   start: {marker: loading_start, step: step, steps: n_load}
   x: strain
   columns:
@@ -366,5 +370,5 @@ measures:
 # cgscale verify: thermo rows of this phase up to the horizon are compared step by step;
 # the measure is compared statistically over seeds.
 verify:
-  phase: 1
+  phase: growth
   measure: average_contact_force
