@@ -35,6 +35,30 @@ stdout = Console(soft_wrap=True, width=None if sys.stdout.isatty() else 200)
 stderr = Console(stderr=True, soft_wrap=True, width=None if sys.stderr.isatty() else 200)
 
 
+class OptionError(CgscaleError, ValueError):
+    """A command-line option out of its range: exit 2, the option named."""
+
+    exit_code = 2
+
+    def __init__(self, option: str, problem: str) -> None:
+        super().__init__(option, problem)
+        self.option = option
+        self.problem = problem
+
+    def __str__(self) -> str:
+        return f"{self.option}: {self.problem}"
+
+
+def at_least(option: str, value: int | float | None, low: int | float) -> None:
+    """Refuse ``value < low`` (None: not given) with an :class:`OptionError`."""
+    if value is not None and not value >= low:
+        raise OptionError(option, f"must be at least {low}, got {value}")
+
+
+#: What the command line adds to a core error that a flag can lift.
+CONFIRM_HINT = "pass --yes to go on"
+
+
 @contextmanager
 def reporting() -> Iterator[None]:
     """Turn a :class:`CgscaleError` into one red line on stderr and its exit code."""
@@ -42,8 +66,23 @@ def reporting() -> Iterator[None]:
         yield
     except CgscaleError as exc:
         message = " ".join(str(exc).split())
+        if getattr(exc, "confirmable", False):
+            message += f"; {CONFIRM_HINT}"
         stderr.print(f"[red]error:[/red] {escape(message)}", markup=True, highlight=False)
         raise typer.Exit(exc.exit_code) from None
+
+
+def load_spec(campaign: Path, yes: bool = False) -> Any:
+    """The validated campaign; ``yes`` lifts the limit on the number of runs."""
+    from cgscale.spec.load import MAX_RUNS, load_campaign
+
+    return load_campaign(campaign, max_runs=None if yes else MAX_RUNS)
+
+
+YesOption = Annotated[
+    bool,
+    typer.Option("--yes", "-y", help="Go on past the run-count limit (and other questions)."),
+]
 
 
 def _print_json(data: Any) -> None:
@@ -180,13 +219,13 @@ def scale(
 def expand(
     campaign: Annotated[Path, typer.Argument(help="Campaign YAML file.")],
     as_json: Annotated[bool, typer.Option("--json", help="Machine-readable output.")] = False,
+    yes: YesOption = False,
 ) -> None:
     """Expand a campaign into its run matrix (one row per rule x scale factor x seed)."""
     from cgscale.expand import expand as expand_runs
-    from cgscale.spec.load import load_campaign
 
     with reporting():
-        spec = load_campaign(campaign)
+        spec = load_spec(campaign, yes)
         plans = expand_runs(spec)
     _warn_not_quasi_static(plans)
     if as_json:
@@ -245,13 +284,13 @@ def _expand_table(spec: Any, plans: list[Any]) -> None:
 def render(
     campaign: Annotated[Path, typer.Argument(help="Campaign YAML file.")],
     out: Annotated[Path, typer.Option("--out", help="Output directory.")] = Path("runs"),
+    yes: YesOption = False,
 ) -> None:
     """Render every run's deck, walls and data file into OUT/<campaign>/runs/<run_id>/."""
     from cgscale.deck.render import render_campaign
-    from cgscale.spec.load import load_campaign
 
     with reporting():
-        spec = load_campaign(campaign)
+        spec = load_spec(campaign, yes)
         rendered = render_campaign(spec, out)
     _warn_not_quasi_static([r.plan for r in rendered])
     fresh = sum(r.written for r in rendered)
@@ -273,18 +312,20 @@ def run_command(
     ] = None,
     retries: Annotated[int, typer.Option(help="Rerun a failed run up to K more times.")] = 0,
     quiet: Annotated[bool, typer.Option("--quiet", help="Plain lines, no progress bar.")] = False,
+    yes: YesOption = False,
 ) -> None:
     """Render and run every run of a campaign that is not done yet, then report."""
     import signal
 
     from cgscale.cli_progress import CampaignDisplay
     from cgscale.dispatch.local import LocalCampaign
-    from cgscale.spec.load import load_campaign
     from cgscale.stats import build_report  # now: a long run must not end on newer code
 
     received: list[int] = []
     with reporting():
-        spec = load_campaign(campaign)
+        at_least("--workers", workers, 1)
+        at_least("--retries", retries, 0)
+        spec = load_spec(campaign, yes)
         display = CampaignDisplay(stdout, quiet=quiet or not sys.stdout.isatty())
         runner = LocalCampaign(spec, out, workers=workers, retries=retries, on_event=display.handle)
 
@@ -395,7 +436,6 @@ def run_one_command(
 ) -> None:
     """Run LIGGGHTS for one run; write DONE.json or FAILED.json. Exit 0 only if done."""
     from cgscale.dispatch.run_one import run_one
-    from cgscale.errors import SpecError
     from cgscale.units import parse_quantity
 
     with reporting():
@@ -411,10 +451,11 @@ def run_one_command(
             try:
                 limit = parse_quantity(_number_or_text(timeout), "s")
             except UnitError as exc:
-                raise SpecError("command line", "--timeout", str(exc)) from None
+                raise OptionError("--timeout", str(exc)) from None
+            if not limit > 0:
+                raise OptionError("--timeout", f"must be a positive duration, got {timeout!r}")
+        at_least("--mpi-ranks", mpi_ranks, 1)
         ranks = mpi_ranks if mpi_ranks is not None else int(settings.get("mpi_ranks") or 1)
-        if ranks < 1:
-            raise SpecError("command line", "--mpi-ranks", f"must be >= 1, got {ranks}")
         outcome = run_one(run_dir, liggghts=liggghts, mpi_ranks=ranks, timeout=limit)
     if as_json:
         _print_json(outcome.record)

@@ -15,7 +15,15 @@ from typing import Annotated, Any
 import typer
 from rich.markup import escape
 
-from cgscale.cli import _warn_not_quasi_static, app, reporting, stderr
+from cgscale.cli import (
+    YesOption,
+    _warn_not_quasi_static,
+    app,
+    at_least,
+    load_spec,
+    reporting,
+    stderr,
+)
 
 
 @app.command("submit")
@@ -56,6 +64,7 @@ def submit_command(
             help="Submit only runs that failed or have no record and are not queued or running.",
         ),
     ] = False,
+    yes: YesOption = False,
 ) -> None:
     """Render the campaign and submit its unfinished runs to Slurm as job arrays."""
     from cgscale.dispatch.errors import DispatchError
@@ -67,10 +76,11 @@ def submit_command(
         runs_to_submit,
         submit,
     )
-    from cgscale.spec.load import load_campaign
 
     with reporting():
-        spec = load_campaign(campaign)
+        at_least("--array-limit", array_limit, 1)
+        at_least("--throttle", throttle, 1)
+        spec = load_spec(campaign, yes)
         options = SlurmOptions(
             partition=partition,
             time=parse_time_limit(time) if time is not None else None,
@@ -150,6 +160,7 @@ def run_task_command(
     from cgscale.dispatch.slurm import task_run_id
 
     with reporting():
+        at_least("--index", index, 0)
         run_id = task_run_id(list_file, index)
         run_dir = campaign_dir / "runs" / run_id
         if not (run_dir / STATEPOINT).is_file():

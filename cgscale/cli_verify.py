@@ -19,7 +19,7 @@ import typer
 from rich.markup import escape
 from rich.table import Table
 
-from cgscale.cli import app, reporting, stderr, stdout
+from cgscale.cli import OptionError, YesOption, app, at_least, load_spec, reporting, stderr, stdout
 
 if TYPE_CHECKING:
     from cgscale.verify import VerifyResult
@@ -65,19 +65,23 @@ def verify(
         ),
     ] = None,
     as_json: Annotated[bool, typer.Option("--json", help="Machine-readable output.")] = False,
+    yes: YesOption = False,
 ) -> None:
     """Run the campaign's exact-scaled twin (mode exact) at each h and at h = 1, and check
     that it reproduces the original: every thermo column over its factor in the growth phase
     (<= 1e-6) and the gradient ratio G_h / (lambda_F G_1) over seeds (|mean - 1| <= T + 2 SE).
     """
     from cgscale.cli_progress import CampaignDisplay
-    from cgscale.spec.load import load_campaign
     from cgscale.verify import Verification, parse_factors
 
     console = stderr if as_json else stdout
     received: list[int] = []
     with reporting():
-        spec = load_campaign(campaign)
+        at_least("--workers", workers, 1)
+        at_least("--horizon", horizon, 1)
+        if not (math.isfinite(tolerance) and tolerance > 0):
+            raise OptionError("--tolerance", f"must be finite and > 0, got {tolerance}")
+        spec = load_spec(campaign, yes)
         chosen = parse_factors(factors) if factors is not None else None
         display = CampaignDisplay(console, quiet=as_json or not sys.stdout.isatty())
         verification = Verification(

@@ -76,3 +76,28 @@ def read_json_object(
     if not isinstance(data, dict):
         raise error(path, f"not a {what} object{tail}")
     return data
+
+
+def staging_dir(target: Path) -> Path:
+    """A fresh, not yet existing path beside ``target`` to build its replacement in."""
+    return target.parent / f".{target.name}.new-{os.getpid()}-{os.urandom(4).hex()}"
+
+
+def replace_dir(new: Path, target: Path) -> None:
+    """Put the directory ``new`` in the place of ``target`` (which may not exist).
+
+    The old directory is renamed aside first and removed only after ``new`` took its place,
+    so ``target`` is always either the old tree or the new one, never a mixture.
+    """
+    import shutil
+
+    old = target.parent / f".{target.name}.old-{os.getpid()}-{os.urandom(4).hex()}"
+    if target.exists():
+        os.replace(target, old)
+    try:
+        os.replace(new, target)
+    except BaseException:
+        if old.exists() and not target.exists():
+            os.replace(old, target)
+        raise
+    shutil.rmtree(old, ignore_errors=True)

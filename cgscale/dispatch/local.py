@@ -134,11 +134,11 @@ class LocalCampaign:
     ) -> None:
         self.spec = spec
         self.out = out
-        self.workers = workers or spec.execution.workers
+        self.workers = spec.execution.workers if workers is None else workers
         if self.workers < 1:
-            raise DispatchError(f"--workers must be at least 1, got {self.workers}")
+            raise DispatchError(f"the number of workers must be at least 1, got {self.workers}")
         if retries < 0:
-            raise DispatchError(f"--retries must be >= 0, got {retries}")
+            raise DispatchError(f"the number of retries must be >= 0, got {retries}")
         self.retries = retries
         self.liggghts = liggghts
         self.on_event = on_event or (lambda event: None)

@@ -17,10 +17,25 @@ from pydantic import BaseModel, ValidationError
 from cgscale.deck.expressions import ExpressionError, evaluate, format_message
 from cgscale.deck.templates import Template, resolve_template, template_names
 from cgscale.errors import CgscaleError, SpecError, TemplateError, UnknownNameError
-from cgscale.spec.models import CampaignSpec, spec_model
+from cgscale.spec.models import MAX_SEEDS, CampaignSpec, spec_model
 from cgscale.suggest import did_you_mean
 
 Loc = tuple[str | int, ...]
+
+#: The most runs (rules x scale factors x seeds) a campaign is expanded into unless the
+#: caller raises the limit (``max_runs=None``; ``--yes`` on the command line).
+MAX_RUNS = 10_000
+#: The most scale factors one campaign may list.
+MAX_SCALE_FACTORS = 1_000
+
+
+class CampaignSizeError(SpecError):
+    """The campaign would expand into more runs than the limit (or a count is too large)."""
+
+    def __init__(self, path: str | Path, key: str, problem: str, *, confirmable: bool) -> None:
+        super().__init__(path, key, problem)
+        self.confirmable = confirmable
+        """True when a caller may raise the limit (the run count), False for a hard bound."""
 
 
 class _UniqueKeyLoader(yaml.SafeLoader):
@@ -161,8 +176,66 @@ def _check_consistency(spec: CampaignSpec) -> tuple[Loc, str] | None:
     return None
 
 
-def load_campaign(path: str | Path) -> CampaignSpec:
-    """Read, parse and validate a campaign file."""
+def _length(value: object) -> int | None:
+    if isinstance(value, list):
+        return len(value)
+    if isinstance(value, str):
+        return 1
+    return None
+
+
+def _check_size(
+    raw: dict[str, Any], path: str | Path, lines: dict[Loc, int], max_runs: int | None
+) -> None:
+    """Bound every count the campaign multiplies, from the raw YAML, before anything is made.
+
+    A seed count above :data:`MAX_SEEDS` or more than :data:`MAX_SCALE_FACTORS` factors is
+    refused outright; more than ``max_runs`` runs is refused unless the caller lifts it.
+    Values of the wrong type are left to the validation that follows.
+    """
+    seeds = raw.get("seeds")
+    n_seeds = seeds if isinstance(seeds, int) and not isinstance(seeds, bool) else None
+    n_seeds = _length(seeds) if n_seeds is None else n_seeds
+    if n_seeds is not None and n_seeds > MAX_SEEDS:
+        raise _error(
+            path,
+            ("seeds",),
+            f"{n_seeds:,} seeds: at most {MAX_SEEDS:,} per campaign",
+            lines,
+            confirmable=False,
+        )
+    n_factors = _length(raw.get("scale_factors"))
+    if n_factors is not None and n_factors > MAX_SCALE_FACTORS:
+        raise _error(
+            path,
+            ("scale_factors",),
+            f"{n_factors:,} scale factors: at most {MAX_SCALE_FACTORS:,} per campaign",
+            lines,
+            confirmable=False,
+        )
+    n_rules = _length(raw.get("rule"))
+    if max_runs is None or not (n_seeds and n_factors and n_rules):
+        return
+    total = n_rules * n_factors * n_seeds
+    if total > max_runs:
+        raise _error(
+            path,
+            ("seeds",),
+            f"{n_rules} rule(s) x {n_factors} scale factor(s) x {n_seeds:,} seed(s) = "
+            f"{total:,} runs, more than the limit of {max_runs:,} runs; nothing was expanded "
+            "(confirm the size to go on)",
+            lines,
+            confirmable=True,
+        )
+
+
+def load_campaign(path: str | Path, *, max_runs: int | None = MAX_RUNS) -> CampaignSpec:
+    """Read, parse and validate a campaign file.
+
+    ``max_runs``: the most runs the campaign may expand into (:class:`CampaignSizeError`
+    beyond it, before anything is allocated); ``None`` lifts that limit (the counts stay
+    bounded by :data:`MAX_SEEDS` and :data:`MAX_SCALE_FACTORS`).
+    """
     path = Path(path)
     if not path.exists():
         raise SpecError(path, "", "no such file")
@@ -172,10 +245,12 @@ def load_campaign(path: str | Path) -> CampaignSpec:
         text = path.read_text(encoding="utf-8")
     except (OSError, UnicodeDecodeError) as exc:
         raise SpecError(path, "", f"cannot be read as UTF-8 text ({exc})") from None
-    return parse_campaign(text, path)
+    return parse_campaign(text, path, max_runs=max_runs)
 
 
-def parse_campaign(text: str, path: str | Path = "<string>") -> CampaignSpec:
+def parse_campaign(
+    text: str, path: str | Path = "<string>", *, max_runs: int | None = MAX_RUNS
+) -> CampaignSpec:
     """Validate a campaign given as YAML text; ``path`` is used in messages only."""
     try:
         raw = yaml.load(text, Loader=_UniqueKeyLoader)
@@ -191,6 +266,7 @@ def parse_campaign(text: str, path: str | Path = "<string>") -> CampaignSpec:
             path, "", f"expected a mapping of campaign keys, got a YAML {type(raw).__name__}"
         )
     lines = _line_map(text)
+    _check_size(raw, path, lines, max_runs)
     template = _template_of(raw, path, lines)
     model = spec_model(template)
     try:
@@ -256,7 +332,16 @@ def _template_checks(spec: CampaignSpec, template: Template) -> tuple[Loc, str] 
     return None
 
 
-def _error(path: str | Path, loc: Loc, problem: str, lines: dict[Loc, int]) -> SpecError:
+def _error(
+    path: str | Path,
+    loc: Loc,
+    problem: str,
+    lines: dict[Loc, int],
+    *,
+    confirmable: bool | None = None,
+) -> SpecError:
     line = next((lines[loc[:n]] for n in range(len(loc), 0, -1) if loc[:n] in lines), None)
     where = f"{path}:{line}" if line is not None else str(path)
+    if confirmable is not None:
+        return CampaignSizeError(where, format_loc(loc), problem, confirmable=confirmable)
     return SpecError(where, format_loc(loc), problem)

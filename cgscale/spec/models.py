@@ -44,6 +44,10 @@ def _as_list(value: object) -> object:
     return [value] if isinstance(value, str) else value
 
 
+#: The most seeds a campaign may have: a count above it is refused before any list is made.
+MAX_SEEDS = 100_000
+
+
 def _seeds(value: object) -> object:
     """A count n means seeds 0 .. n-1; a list is taken as given."""
     if isinstance(value, bool):
@@ -51,6 +55,8 @@ def _seeds(value: object) -> object:
     if isinstance(value, int):
         if value < 1:
             raise ValueError(f"a seed count must be >= 1, got {value}")
+        if value > MAX_SEEDS:
+            raise ValueError(f"a seed count must be at most {MAX_SEEDS:,}, got {value:,}")
         return list(range(value))
     if not isinstance(value, list):
         raise ValueError(f"expected a count (integer >= 1) or a list of integers, got {value!r}")

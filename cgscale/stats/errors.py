@@ -17,3 +17,20 @@ class StatsError(PathProblem, ValueError):
     """
 
     exit_code = 2  # a directory that is not a usable campaign is bad input
+
+
+class NothingToReport(StatsError):
+    """No run of the campaign is done and usable: there is nothing to report."""
+
+    exit_code = 1
+
+    def __init__(self, path: object, statuses: list[str]) -> None:
+        counts: dict[str, int] = {}
+        for status in statuses:
+            counts[status] = counts.get(status, 0) + 1
+        how = ", ".join(f"{n} {s}" for s, n in sorted(counts.items())) or "none planned"
+        super().__init__(
+            str(path),
+            f"nothing to report: no run is done and usable ({how}); results/ left as it was",
+        )
+        self.statuses = list(statuses)

@@ -23,13 +23,15 @@ from __future__ import annotations
 
 import json
 import math
-from dataclasses import dataclass, field
+import shutil
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import Any
 
 import pandas as pd
 
 from cgscale import __version__
+from cgscale.fileio import replace_dir, staging_dir
 from cgscale.fileio import write_bytes_atomic as write_bytes
 from cgscale.stats import campaign as cs
 from cgscale.stats.compare import rules_markdown, rules_table
@@ -42,6 +44,7 @@ from cgscale.stats.curve import (
     write_curve,
     write_text,
 )
+from cgscale.stats.errors import NothingToReport
 from cgscale.stats.precision import error_tables
 
 RESULTS_DIR = "results"
@@ -336,12 +339,46 @@ def build_report(
 ) -> ReportSummary:
     """Rebuild ``campaign_dir/results/`` (and every run's ``curve.csv``); idempotent.
 
+    The new results are built beside the old ones and replace them only when complete: a
+    bad option, an error, or nothing to report (:class:`NothingToReport`, no usable run)
+    leaves ``results/`` as it was. The options are those of :func:`_build_report`.
+    """
+    final = Path(campaign_dir) / RESULTS_DIR
+    staging = staging_dir(final)
+    try:
+        summary = _build_report(
+            Path(campaign_dir),
+            staging,
+            measure=measure,
+            window=window,
+            sample_counts=sample_counts,
+            series=series,
+            figures=figures,
+        )
+        replace_dir(staging, final)
+    finally:
+        shutil.rmtree(staging, ignore_errors=True)
+    moved = tuple(final / path.relative_to(staging) for path in summary.files)
+    return replace(summary, results_dir=final, files=moved)
+
+
+def _build_report(
+    campaign_dir: Path,
+    results: Path,
+    *,
+    measure: str | None = None,
+    window: tuple[float, float] | None = None,
+    sample_counts: tuple[int, ...] | None = None,
+    series: str | None = None,
+    figures: bool = True,
+) -> ReportSummary:
+    """Build the results of ``campaign_dir`` into ``results`` (and every run's ``curve.csv``).
+
     ``measure`` (default: the template's first) is the primary measure, whose tables are
     written at the top of ``results/``; every measure the template declares gets the same
     tables and figures under ``results/measures/<name>/``. ``window`` and ``sample_counts``
     override the campaign's; ``series`` names the series of the primary measure to use alone.
     """
-    campaign_dir = Path(campaign_dir)
     index = cs.load_index(campaign_dir)
     entries, extra = cs.discover_runs(campaign_dir, index)
     catalogue = _measure_catalogue(campaign_dir, entries)
@@ -357,11 +394,12 @@ def build_report(
     cost = cost_table(
         entries, mode=mode, rules=settings.rules, scale_factors=settings.scale_factors
     )
-    results = campaign_dir / RESULTS_DIR
     curves: dict[str, pd.DataFrame] = {}
     primary, files, samples, analysed, notes = _measure_files(
         campaign_dir, entries, settings, curves, results, figures=False
     )
+    if samples.empty:
+        raise NothingToReport(campaign_dir, [e.status for e in analysed])
     for run_id, curve in curves.items():
         write_curve(campaign_dir / "runs" / run_id, curve)
     per_measure: dict[str, Any] = {}
