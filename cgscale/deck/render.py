@@ -194,6 +194,7 @@ def statepoint_record(
         "template_source": template.source,
         # how the run is analysed, so that its directory needs no template to be reported
         **template.analysis_record(),
+        "state": resolved_state(template, spec, plan.parameters),
         "force_measures": template.force_measures,
         # defaults for `cgscale run-one`; not part of the run's identity
         "execution": {
@@ -201,6 +202,27 @@ def statepoint_record(
             "mpi_ranks": spec.execution.mpi_ranks,
         },
     }
+
+
+def resolved_state(
+    template: Template, spec: CampaignSpec, params: dict[str, float]
+) -> dict[str, Any]:
+    """The template's ``state:`` with its ``basis`` expression evaluated for this run."""
+    state = dict(template.state)
+    if "basis" in state:
+        state["basis"] = str(_evaluate_for_run(template, spec, params, state["basis"]))
+    return state
+
+
+def _evaluate_for_run(
+    template: Template, spec: CampaignSpec, params: dict[str, float], text: Any
+) -> Any:
+    from cgscale.deck.expressions import ExpressionError, evaluate
+
+    try:
+        return evaluate(text, parameter_scope(spec, template, params))
+    except ExpressionError as exc:
+        raise TemplateError(template.name, f"state.basis: {text!r}: {exc}") from None
 
 
 @dataclass(frozen=True)

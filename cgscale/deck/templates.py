@@ -18,7 +18,9 @@ public functions its expressions may call, and ``template.yaml`` declaring (READ
 - ``thermo``: every thermo column and the quantity that scales it (what ``verify`` compares);
 - ``curve``: how a run's loading curve is built from its thermo output and dump;
 - ``measures``: what the statistics are computed of, each with its quantity and level;
-- ``verify``: the phase of the deterministic horizon and the measure checked.
+- ``verify``: the phase of the deterministic horizon and the measure checked;
+- ``state``: how the state a sample is tested in is recorded (porosities, coordination,
+  overlaps, stresses, steps per phase: :mod:`cgscale.stats.state`).
 
 Templates are found by a path (relative to the campaign file), then by name on
 ``CGSCALE_TEMPLATE_PATH``, then among the built-ins (:func:`resolve_template`).
@@ -68,6 +70,7 @@ SECTIONS = {
     "measures",
     "verify",
     "phases",
+    "state",
 }
 #: Campaign keys cgscale itself owns; a template cannot declare a section of these names.
 CORE_KEYS = {
@@ -225,6 +228,8 @@ class Template:
     outputs: tuple[str, ...] = ()
     phases: dict[str, Any] = field(default_factory=dict)
     """Name -> value of the thermo phase column in that phase (``growth: 1`` ...)."""
+    state: dict[str, Any] = field(default_factory=dict)
+    """How the tested state of a run is recorded (:mod:`cgscale.stats.state`)."""
     functions: dict[str, Callable[..., Any]] = field(default_factory=dict, repr=False)
 
     def files(self) -> list[Path]:
@@ -243,6 +248,7 @@ class Template:
         """What a run directory needs to be analysed without the template (statepoint.json)."""
         return {
             "curve": self.curve,
+            "state": self.state,
             "measures": self.force_measures,
             "thermo": self.thermo,
             "verify": self.verify,
@@ -611,6 +617,7 @@ def _load(path: Path, digest: str, source: str) -> Template:
         run=run,
         thermo=thermo,
         phases=phases,
+        state=reader.mapping(raw.get("state"), "state"),
         curve=_with_phase(reader.mapping(raw.get("curve"), "curve"), phases, reader, "curve"),
         measures=measures,
         verify=_with_phase(reader.mapping(raw.get("verify"), "verify"), phases, reader, "verify"),

@@ -53,6 +53,7 @@ from cgscale.stats.curve import (
     write_curve,
 )
 from cgscale.stats.errors import StatsError
+from cgscale.stats.state import STATE_COLUMNS, sample_state, write_state
 
 CAMPAIGN_FILE = "campaign.json"
 BOOTSTRAP_RESAMPLES = 10_000
@@ -73,6 +74,7 @@ SAMPLE_COLUMNS = (
     "rel_error",
     "n_particles",
     "wall_s",
+    *STATE_COLUMNS,
 )
 ERROR_COLUMNS = (
     "rule",
@@ -336,6 +338,7 @@ def analyse_runs(
     *,
     write: bool = True,
     curves_cache: dict[str, pd.DataFrame] | None = None,
+    states: dict[str, dict[str, Any]] | None = None,
 ) -> tuple[pd.DataFrame, dict[str, pd.DataFrame], list[RunEntry]]:
     """Curves and gradients of the done runs: ``(samples, curves by run id, entries)``.
 
@@ -385,6 +388,7 @@ def analyse_runs(
                 "rel_error": math.nan,
                 "n_particles": entry.n_particles,
                 "wall_s": entry.wall_s,
+                **_state_columns(run_dir, entry.run_id, states, write),
             }
         )
     samples = pd.DataFrame(rows, columns=list(SAMPLE_COLUMNS))
@@ -392,6 +396,24 @@ def analyse_runs(
     samples["n_points"] = samples["n_points"].astype("Int64")
     samples = samples.sort_values(["rule", "h", "seed", "run_id"], kind="stable")
     return samples.reset_index(drop=True), curves, out
+
+
+def _state_columns(
+    run_dir: Path, run_id: str, states: dict[str, dict[str, Any]] | None, write: bool
+) -> dict[str, Any]:
+    """The run's sample state (computed once per report; NaN where it cannot be)."""
+    if states is not None and run_id in states:
+        state = states[run_id]
+    else:
+        try:
+            state = sample_state(run_dir)
+            if write:
+                write_state(run_dir, state)
+        except CgscaleError as exc:
+            state = {"error": " ".join(str(exc).split())}
+        if states is not None:
+            states[run_id] = state
+    return {c: state.get(c, math.nan) for c in STATE_COLUMNS}
 
 
 def reference_means(samples: pd.DataFrame) -> dict[str, float]:

@@ -309,6 +309,52 @@ def fig_measures_error_vs_scale(frame: pd.DataFrame, path: Path) -> Path:
         return _save(fig, path)
 
 
+#: The panels of the sample-state figure: (title, y label, [(quantity, label), ...]).
+STATE_PANELS = (
+    ("porosity", "porosity [-]", (("porosity_bulk", "bulk"), ("porosity_global", "global"))),
+    (
+        "coordination",
+        "contacts per particle [-]",
+        (("coordination", "all"), ("coordination_mechanical", "mechanical")),
+    ),
+    ("overlap", "overlap / mean radius [-]", (("overlap_mean", "mean"), ("overlap_max", "max"))),
+    ("preparation", "preparation share of steps [-]", (("preparation_share", "share"),)),
+)
+
+
+def fig_state_vs_scale(table: pd.DataFrame, path: Path) -> Path:
+    """The tested state against h: mean +- sd over the samples, a line per rule and quantity."""
+    with matplotlib.style.context("default"), matplotlib.rc_context(STYLE):
+        fig = Figure(figsize=(3.2 * len(STATE_PANELS), 3.0))
+        axes = fig.subplots(1, len(STATE_PANELS), squeeze=False)[0]
+        rules = sorted(set(table["rule"])) if len(table) else []
+        for ax, (title, ylabel, quantities) in zip(axes, STATE_PANELS, strict=True):
+            k = 0
+            for rule in rules:
+                for quantity, label in quantities:
+                    rows = table[(table["rule"] == rule) & (table["quantity"] == quantity)]
+                    rows = rows.sort_values("h")
+                    if rows.empty or not np.isfinite(rows["mean"]).any():
+                        continue
+                    ax.errorbar(
+                        rows["h"],
+                        rows["mean"],
+                        yerr=np.nan_to_num(rows["sd"].to_numpy(np.float64)),
+                        fmt="o-",
+                        capsize=3,
+                        color=_colour(k),
+                        label=f"{rule} {label}" if len(rules) > 1 else label,
+                    )
+                    k += 1
+            ax.set_title(title, fontsize=8)
+            ax.set_xlabel("scale factor h [-]")
+            ax.set_ylabel(ylabel)
+            if k:
+                ax.legend(fontsize=6)
+        fig.tight_layout()
+        return _save(fig, path)
+
+
 def fig_cost_vs_scale(cost: pd.DataFrame, path: Path) -> Path:
     """Wall time per run vs h (log-log): measured means (+- 1 sd) and the engine's cost law
     anchored at the rule's measured h = 1 wall time."""
@@ -374,4 +420,5 @@ __all__ = [
     "fig_cost_vs_scale",
     "fig_measures_error_vs_scale",
     "fig_rules_error_vs_scale",
+    "fig_state_vs_scale",
 ]

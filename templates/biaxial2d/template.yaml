@@ -35,7 +35,13 @@ keys:
     keys:
       width: {unit: m, gt: 0, help: sample width W}
       height: {unit: m, gt: 0, help: sample height H}
-      porosity: {unit: "1", gt: 0, lt: 1, help: target 2D porosity}
+      porosity: {unit: "1", gt: 0, lt: 1, help: "target 2D porosity of the packing cgscale generates"}
+      porosity_basis:
+        choices: [bulk, global]
+        default: bulk
+        help: >-
+          the porosity samples.csv and state.md report as `porosity`: bulk (more than 2
+          largest diameters from every wall) or global (wall to wall)
       radius:
         help: particle radii at h = 1
         keys:
@@ -366,6 +372,28 @@ measures:
       gradient of the volumetric strain 1 - A / A0 (compression positive) against axial
       strain: the dilatancy of the sample (system level)
     gradient: {x: strain, series: {thermo: volumetric_strain}}
+
+# The state a sample is tested in, recorded at the start of loading (state.json per run,
+# the state columns of samples.csv, state.md): porosities of the cell the marker's fields give
+# and of its bulk (the cell less bulk_margin largest diameters along every wall), coordination
+# and overlaps from the contact dump at that step, the wall stresses over the confining stress
+# and the kinetic-energy criterion from the thermo row there, and the steps per phase.
+state:
+  marker: loading_start
+  particles: particles_start.dump
+  cell: {xlo: xlo, xhi: xhi, ylo: ylo, yhi: yhi}
+  walls: [xlo, xhi, ylo, yhi]
+  bulk_margin: 2
+  contacts: {file: contacts.dump, id1: "c_pgl[1]", id2: "c_pgl[2]", overlap: "c_pgl[7]"}
+  stresses: {s_left: confining_stress, s_right: confining_stress, s_top: confining_stress,
+             s_bot: confining_stress}
+  values: {kinetic_energy_ratio: "(vrms_c / (axial_strain_rate * h_s)) ** 2"}
+  steps:
+    growth: growth_done.step
+    consolidation: consolidation_done.step - growth_done.step
+    preparation: loading_start.step
+    loading: loading_done.step - loading_start.step
+  basis: keys.sample.porosity_basis
 
 # cgscale verify: thermo rows of this phase up to the horizon are compared step by step;
 # the measure is compared statistically over seeds.

@@ -33,3 +33,7 @@ parameters:
   thickness: {doc: "t = 2 r_max: box z extent; stresses are pair virial / (Lx Ly t)"}
   servo_velocity: {doc: "speed limit of one cell boundary, sigma_c / sqrt(rho E): |dL/dt| <= 2 servo_velocity"}
   servo_gain: {doc: "proportional gain kp of the stress-controlled cell lengths"}
+
+# No walls: the bulk is the whole cell, and discs across its sides count with their images.
+state:
+  walls: []

@@ -1,0 +1,436 @@
+"""The state a sample is tested in: porosities, coordination, overlaps, stresses, steps.
+
+Computed for every done run from its own files, as the template's ``state:`` declaration
+(copied into ``statepoint.json``) says, at the step of a marker (``loading_start`` for the
+biaxial tests):
+
+- **porosity**, 1 - (solid area) / (area), of the *cell* (the rectangle the marker's fields
+  give: for the biaxial test the wall-to-wall sample) and of its *bulk*, the cell less a
+  margin of ``bulk_margin`` largest diameters along every side that is a wall (the whole
+  cell where there are no walls). The solid area is the exact area of every disc inside the
+  region (disc-rectangle intersections in closed form, :func:`disc_rectangle_area`; the
+  periodic images of discs across a side that is not a wall included), so overlapping discs
+  count twice, as DEM porosities usually do;
+- **coordination**: Z = 2 C / N over the particle-particle contacts C of the contact dump at
+  that step and all N particles; the *mechanical* coordination excludes the rattlers,
+  Z_m = (2 C - N_1) / (N - N_0 - N_1), N_0 and N_1 the particles with no and with one
+  contact (Thornton 2000); wall contacts are not in the dump and not counted;
+- **overlap**: the mean and largest contact overlap over the mean radius of the two discs;
+- every declared **stress** over its reference parameter, and other **values** (the kinetic
+  energy criterion), from the thermo row at that step (the last non-boundary row);
+- **steps** per phase, expressions over the markers' fields.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import pandas as pd
+
+from cgscale.deck.expressions import ExpressionError, evaluate
+from cgscale.fileio import write_text_atomic
+from cgscale.parse import read_log
+from cgscale.parse.dump import read_dump, read_dump_local
+from cgscale.parse.log import BOUNDARY_COLUMN, iter_markers
+from cgscale.stats.errors import StatsError
+
+STATE_FILE = "state.json"
+LOG_FILE = "log.liggghts"
+SCREEN_FILE = "screen.txt"
+STATEPOINT_FILE = "statepoint.json"
+#: The sides of a cell, in the order of its rectangle (x0, x1, y0, y1).
+SIDES = ("xlo", "xhi", "ylo", "yhi")
+#: Columns of the sample state every template's state gives (``samples.csv``).
+STATE_COLUMNS = (
+    "porosity",
+    "porosity_bulk",
+    "porosity_global",
+    "coordination",
+    "coordination_mechanical",
+    "overlap_mean",
+    "overlap_max",
+    "steps_preparation",
+    "steps_loading",
+)
+
+
+# ---------------------------------------------------------------- exact areas
+
+
+def _p(x: np.ndarray, r: np.ndarray) -> np.ndarray:
+    """Antiderivative of sqrt(r^2 - x^2): (x sqrt(r^2 - x^2) + r^2 asin(x / r)) / 2."""
+    ratio = np.clip(x / r, -1.0, 1.0)
+    return 0.5 * (x * np.sqrt(np.maximum(r * r - x * x, 0.0)) + r * r * np.arcsin(ratio))
+
+
+def _quadrant(a: np.ndarray, b: np.ndarray, r: np.ndarray) -> np.ndarray:
+    """Area of the disc of radius r about the origin with x <= a and y <= b."""
+    a = np.clip(a, -r, r)
+    b = np.clip(b, -r, r)
+    xb = np.sqrt(np.maximum(r * r - b * b, 0.0))
+    u = np.clip(a, -xb, xb)
+    band = _p(u, r) - _p(-xb, r)  # integral of sqrt(r^2 - x^2) over [-xb, u]
+    width = u + xb
+    left = 2.0 * (_p(a, r) - _p(-r, r))  # disc area with x <= a
+    above = left - (band - b * width)  # b >= 0: everything left of a but the cap above b
+    below = band + b * width  # b < 0: the part of the band below b
+    return np.where(b >= 0.0, above, below)
+
+
+def disc_rectangle_area(
+    x: np.ndarray, y: np.ndarray, r: np.ndarray, rect: tuple[float, float, float, float]
+) -> np.ndarray:
+    """Exact area of each disc (centre x, y, radius r) inside the rectangle x0..x1, y0..y1."""
+    x0, x1, y0, y1 = rect
+    x = np.asarray(x, dtype=np.float64)
+    y = np.asarray(y, dtype=np.float64)
+    r = np.asarray(r, dtype=np.float64)
+    area = (
+        _quadrant(x1 - x, y1 - y, r)
+        - _quadrant(x0 - x, y1 - y, r)
+        - _quadrant(x1 - x, y0 - y, r)
+        + _quadrant(x0 - x, y0 - y, r)
+    )
+    return np.maximum(area, 0.0)
+
+
+def solid_area(
+    x: np.ndarray,
+    y: np.ndarray,
+    r: np.ndarray,
+    region: tuple[float, float, float, float],
+    cell: tuple[float, float, float, float],
+    periodic: tuple[bool, bool] = (False, False),
+) -> float:
+    """Area of the discs inside ``region`` (within ``cell``), periodic images included
+    along a periodic direction of the cell."""
+    lx, ly = cell[1] - cell[0], cell[3] - cell[2]
+    shifts_x = (-lx, 0.0, lx) if periodic[0] else (0.0,)
+    shifts_y = (-ly, 0.0, ly) if periodic[1] else (0.0,)
+    total = 0.0
+    for dx in shifts_x:
+        for dy in shifts_y:
+            total += float(disc_rectangle_area(x + dx, y + dy, r, region).sum())
+    return total
+
+
+def porosity(
+    x: np.ndarray,
+    y: np.ndarray,
+    r: np.ndarray,
+    region: tuple[float, float, float, float],
+    cell: tuple[float, float, float, float] | None = None,
+    periodic: tuple[bool, bool] = (False, False),
+) -> float:
+    """1 - (exact solid area in ``region``) / (area of ``region``)."""
+    area = (region[1] - region[0]) * (region[3] - region[2])
+    if not area > 0:
+        return math.nan
+    return 1.0 - solid_area(x, y, r, region, cell or region, periodic) / area
+
+
+# ---------------------------------------------------------------- contacts
+
+
+def coordination(ids: np.ndarray, id1: np.ndarray, id2: np.ndarray) -> tuple[float, float]:
+    """(Z, Z_m): all particles, and without the rattlers (fewer than 2 contacts)."""
+    n = ids.size
+    if n == 0:
+        return math.nan, math.nan
+    counts = pd.Series(np.concatenate([id1, id2])).value_counts()
+    per_particle = counts.reindex(ids, fill_value=0).to_numpy()
+    contacts = id1.size
+    n0 = int((per_particle == 0).sum())
+    n1 = int((per_particle == 1).sum())
+    z = 2.0 * contacts / n
+    rest = n - n0 - n1
+    z_m = (2.0 * contacts - n1) / rest if rest > 0 else math.nan
+    return z, z_m
+
+
+# ---------------------------------------------------------------- one run
+
+
+def _read_json(path: Path) -> dict[str, Any]:
+    try:
+        data = json.loads(path.read_text(encoding="utf-8"))
+    except FileNotFoundError:
+        raise StatsError(path, "missing: not a rendered run directory") from None
+    except (OSError, ValueError) as exc:
+        raise StatsError(path, f"unreadable JSON ({exc})") from None
+    if not isinstance(data, dict):
+        raise StatsError(path, "expected a JSON object")
+    return data
+
+
+def _markers(run_dir: Path) -> dict[str, dict[str, str]]:
+    """The last marker of every event, from the log (or the screen)."""
+    found: dict[str, dict[str, str]] = {}
+    for name in (LOG_FILE, SCREEN_FILE):
+        path = run_dir / name
+        if path.is_file():
+            for marker in iter_markers(path):
+                found[marker.event] = dict(marker.fields)
+            if found:
+                return found
+    return found
+
+
+def _number(fields: dict[str, str], key: str, where: Path) -> float:
+    try:
+        return float(fields[key])
+    except (KeyError, ValueError):
+        raise StatsError(where, f"the marker has no number {key!r}") from None
+
+
+def _frame_at(frames: Any, step: int) -> pd.DataFrame | None:
+    for timestep, frame in frames:
+        if timestep == step:
+            return frame
+        if timestep > step:
+            break
+    return None
+
+
+def _thermo_row(log: pd.DataFrame, step: int) -> pd.Series | None:
+    rows = log[(log["Step"] <= step) & ~log[BOUNDARY_COLUMN].astype(bool)]
+    if rows.empty:
+        return None
+    return rows.iloc[-1]
+
+
+def sample_state(run_dir: str | Path) -> dict[str, Any]:
+    """The state of one finished run at its template's state marker (module docstring)."""
+    run_dir = Path(run_dir)
+    record = _read_json(run_dir / STATEPOINT_FILE)
+    decl = record.get("state")
+    if not isinstance(decl, dict) or not decl:
+        raise StatsError(run_dir / STATEPOINT_FILE, "no state declaration (the template's state:)")
+    params = dict((record.get("statepoint") or {}).get("parameters") or {})
+    markers = _markers(run_dir)
+    event = str(decl.get("marker", ""))
+    if event not in markers:
+        raise StatsError(run_dir, f"no 'CGSCALE {event}' marker: that phase never started")
+    fields = markers[event]
+    step = int(_number(fields, "step", run_dir / LOG_FILE))
+    cell_keys = dict(decl.get("cell") or {})
+    cell = tuple(_number(fields, str(cell_keys[s]), run_dir / LOG_FILE) for s in SIDES)
+    walls = set(decl.get("walls") or ())
+
+    particles = _frame_at(read_dump(run_dir / str(decl.get("particles", ""))), step)
+    if particles is None:
+        particles = next((f for _, f in read_dump(run_dir / str(decl["particles"]))), None)
+    if particles is None or particles.empty:
+        raise StatsError(run_dir / str(decl.get("particles")), "no particles in the dump")
+    x = particles["x"].to_numpy(np.float64)
+    y = particles["y"].to_numpy(np.float64)
+    r = particles["radius"].to_numpy(np.float64)
+    margin = float(decl.get("bulk_margin", 2.0)) * 2.0 * float(r.max())
+    bulk = (
+        cell[0] + (margin if "xlo" in walls else 0.0),
+        cell[1] - (margin if "xhi" in walls else 0.0),
+        cell[2] + (margin if "ylo" in walls else 0.0),
+        cell[3] - (margin if "yhi" in walls else 0.0),
+    )
+    periodic = (
+        "xlo" not in walls and "xhi" not in walls,
+        "ylo" not in walls and "yhi" not in walls,
+    )
+    state: dict[str, Any] = {
+        "step": step,
+        "n_particles": int(r.size),
+        "cell": list(cell),
+        "bulk_region": list(bulk),
+        "porosity_global": porosity(x, y, r, cell, cell, periodic),
+        "porosity_bulk": porosity(x, y, r, bulk, cell, periodic)
+        if bulk[1] > bulk[0] and bulk[3] > bulk[2]
+        else math.nan,
+    }
+    basis = str(decl.get("basis", "bulk"))
+    state["porosity_basis"] = basis
+    state["porosity"] = state["porosity_global" if basis == "global" else "porosity_bulk"]
+
+    contacts = dict(decl.get("contacts") or {})
+    z = z_m = mean_overlap = max_overlap = math.nan
+    if contacts:
+        frame = _frame_at(read_dump_local(run_dir / str(contacts.get("file", ""))), step)
+        if frame is not None:
+            id1 = frame[str(contacts["id1"])].to_numpy(np.int64)
+            id2 = frame[str(contacts["id2"])].to_numpy(np.int64)
+            ids = particles["id"].to_numpy(np.int64)
+            z, z_m = coordination(ids, id1, id2)
+            if "overlap" in contacts and id1.size:
+                radius = pd.Series(r, index=ids)
+                mean_r = 0.5 * (radius.reindex(id1).to_numpy() + radius.reindex(id2).to_numpy())
+                ratio = frame[str(contacts["overlap"])].to_numpy(np.float64) / mean_r
+                mean_overlap, max_overlap = float(np.mean(ratio)), float(np.max(ratio))
+    state.update(
+        coordination=z,
+        coordination_mechanical=z_m,
+        overlap_mean=mean_overlap,
+        overlap_max=max_overlap,
+    )
+
+    log = read_log(run_dir / LOG_FILE)
+    row = _thermo_row(log, step)
+    scope: dict[str, Any] = {**params}
+    if row is not None:
+        scope.update({str(k): float(v) for k, v in row.items() if isinstance(v, int | float)})
+    ratios: dict[str, float] = {}
+    for column, reference in dict(decl.get("stresses") or {}).items():
+        value, ref = scope.get(str(column)), params.get(str(reference))
+        ratios[str(column)] = float(value) / float(ref) if value is not None and ref else math.nan
+    state["stress_ratios"] = ratios
+    values: dict[str, float] = {}
+    for name, text in dict(decl.get("values") or {}).items():
+        try:
+            values[str(name)] = float(evaluate(str(text), scope))
+        except ExpressionError:
+            values[str(name)] = math.nan
+    state["values"] = values
+
+    marker_scope = {
+        name: {k: _maybe_number(v) for k, v in f.items()} for name, f in markers.items()
+    }
+    steps: dict[str, float] = {}
+    for name, text in dict(decl.get("steps") or {}).items():
+        try:
+            steps[str(name)] = float(evaluate(str(text), marker_scope))
+        except ExpressionError:
+            steps[str(name)] = math.nan
+    state["steps"] = steps
+    state["steps_preparation"] = steps.get("preparation", math.nan)
+    state["steps_loading"] = steps.get("loading", math.nan)
+    return state
+
+
+def _maybe_number(text: str) -> float | str:
+    try:
+        return float(text)
+    except ValueError:
+        return text
+
+
+def _jsonable(value: Any) -> Any:
+    if isinstance(value, dict):
+        return {k: _jsonable(v) for k, v in value.items()}
+    if isinstance(value, list | tuple):
+        return [_jsonable(v) for v in value]
+    if isinstance(value, float) and not math.isfinite(value):
+        return None
+    return value
+
+
+def write_state(run_dir: str | Path, state: dict[str, Any]) -> Path:
+    """``state.json`` in the run directory (NaN as null)."""
+    path = Path(run_dir) / STATE_FILE
+    text = json.dumps(_jsonable(state), indent=2, sort_keys=True, allow_nan=False) + "\n"
+    write_text_atomic(path, text)
+    return path
+
+
+# ---------------------------------------------------------------- the campaign's table
+
+
+def _quantities(state: dict[str, Any]) -> dict[str, float]:
+    """What state.csv summarises: the state columns, every stress over its reference, the
+    declared values (the kinetic-energy criterion) and the preparation's share of the steps."""
+    out = {c: state.get(c, math.nan) for c in STATE_COLUMNS}
+    for name, value in (state.get("stress_ratios") or {}).items():
+        out[f"{name}_ratio"] = value
+    for name, value in (state.get("values") or {}).items():
+        out[name] = value
+    prep, load = state.get("steps_preparation"), state.get("steps_loading")
+    if isinstance(prep, int | float) and isinstance(load, int | float) and prep + load > 0:
+        out["preparation_share"] = prep / (prep + load)
+    return {k: (math.nan if v is None else float(v)) for k, v in out.items()}
+
+
+STATE_TABLE_COLUMNS = ("rule", "h", "quantity", "n", "mean", "sd", "min", "max")
+
+
+def state_table(samples: pd.DataFrame, states: dict[str, dict[str, Any]]) -> pd.DataFrame:
+    """Per rule, h and state quantity: samples, mean, standard deviation, min and max."""
+    rows: list[dict[str, Any]] = []
+    for (rule, h), group in samples.groupby(["rule", "h"], sort=True):
+        values: dict[str, list[float]] = {}
+        for run_id in group["run_id"]:
+            for name, value in _quantities(states.get(run_id) or {}).items():
+                values.setdefault(name, []).append(value)
+        for name, series in values.items():
+            data = np.array([v for v in series if math.isfinite(v)], dtype=np.float64)
+            rows.append(
+                {
+                    "rule": rule,
+                    "h": float(h),
+                    "quantity": name,
+                    "n": int(data.size),
+                    "mean": float(data.mean()) if data.size else math.nan,
+                    "sd": float(data.std(ddof=1)) if data.size > 1 else math.nan,
+                    "min": float(data.min()) if data.size else math.nan,
+                    "max": float(data.max()) if data.size else math.nan,
+                }
+            )
+    return pd.DataFrame(rows, columns=list(STATE_TABLE_COLUMNS))
+
+
+def _cell(frame: pd.DataFrame, quantity: str, digits: str) -> str:
+    row = frame[frame["quantity"] == quantity]
+    if row.empty or not math.isfinite(row["mean"].iloc[0]):
+        return "-"
+    mean, sd = row["mean"].iloc[0], row["sd"].iloc[0]
+    spread = f" +- {sd:{digits}}" if math.isfinite(sd) else ""
+    return f"{mean:{digits}}{spread}"
+
+
+def state_markdown(table: pd.DataFrame, basis: str) -> str:
+    """``state.md``: the tested state per rule and h, mean +- standard deviation."""
+    lines = [
+        "# The state the samples are tested in (start of loading)",
+        "",
+        f"Porosity basis of the `porosity` column: {basis}. Bulk: more than 2 largest "
+        "diameters from every wall (the whole cell without walls); exact disc areas. "
+        "Coordination over particle-particle contacts; mechanical: without rattlers "
+        "(Thornton 2000). Overlap over the mean radius of the pair. Mean +- standard "
+        "deviation over the samples.",
+        "",
+        "| rule | h | n | porosity bulk | porosity global | Z | Z mech. | overlap mean | "
+        "overlap max | preparation share of steps |",
+        "|---|---|---|---|---|---|---|---|---|---|",
+    ]
+    for (rule, h), group in table.groupby(["rule", "h"], sort=True):
+        n = int(group["n"].max()) if len(group) else 0
+        cells = [
+            _cell(group, "porosity_bulk", ".4f"),
+            _cell(group, "porosity_global", ".4f"),
+            _cell(group, "coordination", ".3f"),
+            _cell(group, "coordination_mechanical", ".3f"),
+            _cell(group, "overlap_mean", ".4f"),
+            _cell(group, "overlap_max", ".4f"),
+            _cell(group, "preparation_share", ".3f"),
+        ]
+        lines.append(f"| {rule} | {h:g} | {n} | " + " | ".join(cells) + " |")
+    others = sorted(
+        set(table["quantity"])
+        - {
+            "porosity",
+            "porosity_bulk",
+            "porosity_global",
+            "coordination",
+            "coordination_mechanical",
+            "overlap_mean",
+            "overlap_max",
+            "preparation_share",
+        }
+    )
+    if others:
+        lines += ["", "| rule | h | " + " | ".join(others) + " |"]
+        lines.append("|---|---|" + "---|" * len(others))
+        for (rule, h), group in table.groupby(["rule", "h"], sort=True):
+            cells = [_cell(group, q, ".4g") for q in others]
+            lines.append(f"| {rule} | {h:g} | " + " | ".join(cells) + " |")
+    return "\n".join(lines) + "\n"
