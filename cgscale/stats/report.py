@@ -46,6 +46,7 @@ from cgscale.stats.curve import (
 )
 from cgscale.stats.errors import NothingToReport
 from cgscale.stats.precision import error_tables
+from cgscale.stats.state import state_markdown, state_table, write_state
 
 RESULTS_DIR = "results"
 MEASURES_DIR = "measures"
@@ -272,10 +273,11 @@ def _measure_files(
     out: Path,
     *,
     figures: bool,
+    states: dict[str, dict[str, Any]] | None = None,
 ) -> tuple[dict[str, Any], list[Path], pd.DataFrame, list[cs.RunEntry], list[str]]:
     """One measure's samples, Table 3, errors, trend, rules table and figures 4-6 in ``out``."""
     samples, built, entries = cs.analyse_runs(
-        campaign_dir, entries, settings, write=False, curves_cache=curves
+        campaign_dir, entries, settings, write=False, curves_cache=curves, states=states
     )
     curves.update(built)
     samples = cs.with_errors(samples, settings)
@@ -395,13 +397,28 @@ def _build_report(
         entries, mode=mode, rules=settings.rules, scale_factors=settings.scale_factors
     )
     curves: dict[str, pd.DataFrame] = {}
+    states: dict[str, dict[str, Any]] = {}
     primary, files, samples, analysed, notes = _measure_files(
-        campaign_dir, entries, settings, curves, results, figures=False
+        campaign_dir, entries, settings, curves, results, figures=False, states=states
     )
     if samples.empty:
         raise NothingToReport(campaign_dir, [e.status for e in analysed])
     for run_id, curve in curves.items():
         write_curve(campaign_dir / "runs" / run_id, curve)
+    for run_id, state in states.items():
+        if "error" not in state:
+            write_state(campaign_dir / "runs" / run_id, state)
+    state = state_table(samples, states)
+    basis = next((str(v.get("porosity_basis")) for v in states.values() if "error" not in v), "-")
+    write_csv(state, results / "state.csv")
+    write_text(results / "state.md", state_markdown(state, basis))
+    files += [results / "state.csv", results / "state.md"]
+    unrecorded = sorted(k for k, v in states.items() if "error" in v)
+    if unrecorded:
+        notes.append(
+            f"{len(unrecorded)} runs without a recorded sample state (state columns empty): "
+            + states[unrecorded[0]]["error"]
+        )
     per_measure: dict[str, Any] = {}
     for name in catalogue:
         other = cs.settings_from(
@@ -419,6 +436,7 @@ def _build_report(
             curves,
             results / MEASURES_DIR / name,
             figures=figures,
+            states=states,
         )
         per_measure[name] = record
         files += written
@@ -463,6 +481,7 @@ def _build_report(
         },
         **{k: primary[k] for k in ("samples", "table3", "errors", "trend", "rules")},
         "cost": _records(cost),
+        "state": {"porosity_basis": basis, "table": _records(state)},
         "measures": {
             name: {k: v for k, v in record.items() if k != "samples"}
             for name, record in per_measure.items()
@@ -487,6 +506,7 @@ def _build_report(
             write_bytes(results / name, (primary_dir / name).read_bytes())
             files.append(results / name)
         files.append(fg.fig_cost_vs_scale(cost, results / "fig_cost_vs_scale.png"))
+        files.append(fg.fig_state_vs_scale(state, results / "fig_state_vs_scale.png"))
         files.append(
             fg.fig_measures_error_vs_scale(overview, results / "fig_measures_error_vs_scale.png")
         )
