@@ -6,10 +6,12 @@ on stderr and an exit code (2 for bad input, 1 for other failures).
 
 from __future__ import annotations
 
+import contextvars
+import functools
 import json
 import sys
 import time
-from collections.abc import Iterator
+from collections.abc import Callable, Iterator
 from contextlib import contextmanager
 from pathlib import Path
 from typing import Annotated, Any
@@ -23,12 +25,16 @@ from rich.text import Text
 from cgscale import __version__
 from cgscale.errors import CgscaleError, UnitError
 
+#: -h beside --help, for every command
+CONTEXT = {"help_option_names": ["-h", "--help"]}
+
 app = typer.Typer(
     name="cgscale",
     help="Coarse-graining studies with the discrete element method (LIGGGHTS).",
     no_args_is_help=True,
-    add_completion=False,
+    add_completion=True,
     pretty_exceptions_enable=False,
+    context_settings=CONTEXT,
 )
 
 stdout = Console(soft_wrap=True, width=None if sys.stdout.isatty() else 200)
@@ -68,8 +74,70 @@ def reporting() -> Iterator[None]:
         message = " ".join(str(exc).split())
         if getattr(exc, "confirmable", False):
             message += f"; {CONFIRM_HINT}"
+        state = _LOG_STATE.get()
+        if state is not None:
+            state["error"] = message
         stderr.print(f"[red]error:[/red] {escape(message)}", markup=True, highlight=False)
         raise typer.Exit(exc.exit_code) from None
+
+
+_LOG_STATE: contextvars.ContextVar[dict[str, Any] | None] = contextvars.ContextVar(
+    "cgscale_log", default=None
+)
+
+
+def log_campaign(campaign_dir: Path) -> None:
+    """Record this command in ``campaign_dir/cgscale.log`` when it ends (see :func:`command`)."""
+    state = _LOG_STATE.get()
+    if state is not None:
+        state["dir"] = Path(campaign_dir)
+
+
+def _logged(fn: Callable[..., Any], name: str) -> Callable[..., Any]:
+    """Run a command; if it named its campaign (:func:`log_campaign`), log how it ended."""
+
+    @functools.wraps(fn)
+    def wrapper(*args: Any, **kwargs: Any) -> Any:
+        from cgscale.layout import append_log
+
+        state: dict[str, Any] = {"dir": None, "error": None}
+        token = _LOG_STATE.set(state)
+        t0 = time.monotonic()
+        code, why = 0, None
+        try:
+            return fn(*args, **kwargs)
+        except typer.Exit as exc:
+            code = exc.exit_code
+            raise
+        except KeyboardInterrupt:
+            code, why = 130, "interrupted"
+            raise
+        except BaseException as exc:
+            code, why = 1, f"{type(exc).__name__}: {exc}"
+            raise
+        finally:
+            _LOG_STATE.reset(token)
+            if state["dir"] is not None:
+                why = state["error"] or why
+                outcome = f"exit {code}" + (f": {why}" if why else "")
+                outcome += f" ({time.monotonic() - t0:.1f} s)"
+                append_log(state["dir"], name, kwargs, outcome)
+
+    return wrapper
+
+
+def command(
+    name: str | None = None, *, example: str, on: typer.Typer | None = None
+) -> Callable[[Callable[..., Any]], Callable[..., Any]]:
+    """Register a command on the app, with one example in its help, logged on its campaign."""
+
+    def register(fn: Callable[..., Any]) -> Callable[..., Any]:
+        target = app if on is None else on
+        words = ["cgscale", *([] if on is None else [str(on.info.name)]), name or fn.__name__]
+        target.command(name, epilog=f"Example: {example}")(_logged(fn, " ".join(words)))
+        return fn
+
+    return register
 
 
 def load_spec(campaign: Path, yes: bool = False) -> Any:
@@ -105,7 +173,7 @@ def _root(
     """Coarse-graining studies with the discrete element method (LIGGGHTS)."""
 
 
-@app.command()
+@command("rules", example="cgscale rules --json")
 def rules(
     as_json: Annotated[bool, typer.Option("--json", help="Machine-readable output.")] = False,
 ) -> None:
@@ -150,7 +218,7 @@ def rules(
     stdout.print(table)
 
 
-@app.command()
+@command("scale", example='cgscale scale --rule exact --factor 2 --unit "N/m"')
 def scale(
     rule: Annotated[str, typer.Option("--rule", help="Rule name (see `cgscale rules`).")],
     factor: Annotated[float, typer.Option("--factor", help="Scale factor h > 0.")],
@@ -215,7 +283,7 @@ def scale(
     stdout.print(table)
 
 
-@app.command()
+@command("expand", example="cgscale expand campaigns/smoke.yaml --json")
 def expand(
     campaign: Annotated[Path, typer.Argument(help="Campaign YAML file.")],
     as_json: Annotated[bool, typer.Option("--json", help="Machine-readable output.")] = False,
@@ -280,7 +348,7 @@ def _expand_table(spec: Any, plans: list[Any]) -> None:
     stdout.print(table)
 
 
-@app.command()
+@command("render", example="cgscale render campaigns/smoke.yaml --out runs")
 def render(
     campaign: Annotated[Path, typer.Argument(help="Campaign YAML file.")],
     out: Annotated[Path, typer.Option("--out", help="Output directory.")] = Path("runs"),
@@ -291,6 +359,7 @@ def render(
 
     with reporting():
         spec = load_spec(campaign, yes)
+        log_campaign(out / spec.campaign)
         rendered = render_campaign(spec, out)
     _warn_not_quasi_static([r.plan for r in rendered])
     fresh = sum(r.written for r in rendered)
@@ -303,7 +372,7 @@ def render(
         typer.echo(f"  {r.run_dir}  h={r.plan.factor:g} seed={r.plan.seed}")
 
 
-@app.command("run")
+@command("run", example="cgscale run campaigns/smoke.yaml --out runs --workers 2")
 def run_command(
     campaign: Annotated[Path, typer.Argument(help="Campaign YAML file.")],
     out: Annotated[Path, typer.Option("--out", help="Output directory.")] = Path("runs"),
@@ -312,34 +381,38 @@ def run_command(
     ] = None,
     retries: Annotated[int, typer.Option(help="Rerun a failed run up to K more times.")] = 0,
     quiet: Annotated[bool, typer.Option("--quiet", help="Plain lines, no progress bar.")] = False,
+    dry_run: Annotated[
+        bool,
+        typer.Option(
+            "--dry-run",
+            help="Print the plan (what would run, what is done, what is stale); "
+            "render and run nothing.",
+        ),
+    ] = False,
+    as_json: Annotated[
+        bool, typer.Option("--json", help="With --dry-run: the plan as JSON.")
+    ] = False,
     yes: YesOption = False,
 ) -> None:
     """Render and run every run of a campaign that is not done yet, then report."""
-    import signal
-
     from cgscale.cli_progress import CampaignDisplay
     from cgscale.dispatch.local import LocalCampaign
     from cgscale.stats import build_report  # now: a long run must not end on newer code
 
-    received: list[int] = []
     with reporting():
         at_least("--workers", workers, 1)
         at_least("--retries", retries, 0)
+        if as_json and not dry_run:
+            raise OptionError("--json", "goes with --dry-run (a run prints its progress)")
         spec = load_spec(campaign, yes)
+        if dry_run:
+            _print_plan(spec, out, as_json)
+            return
+        log_campaign(out / spec.campaign)
         display = CampaignDisplay(stdout, quiet=quiet or not sys.stdout.isatty())
         runner = LocalCampaign(spec, out, workers=workers, retries=retries, on_event=display.handle)
-
-        def stop(signum: int, _frame: object) -> None:
-            received.append(signum)
-            runner.stop()
-
-        previous = {sig: signal.signal(sig, stop) for sig in (signal.SIGINT, signal.SIGTERM)}
-        try:
-            with display:
-                result = runner.run()
-        finally:
-            for sig, handler in previous.items():
-                signal.signal(sig, handler)
+        with stop_on_signals(runner.stop) as received, display:
+            result = runner.run()
     display.summary(result)
     if received:
         raise typer.Exit(128 + received[0])
@@ -351,7 +424,121 @@ def run_command(
         raise typer.Exit(1)
 
 
-@app.command()
+def _print_plan(spec: Any, out: Path, as_json: bool) -> None:
+    from cgscale.dispatch.plan import plan_campaign, plan_counts
+
+    planned = plan_campaign(spec, out)
+    if as_json:
+        _print_json(
+            {
+                "campaign_dir": str(out / spec.campaign),
+                "counts": plan_counts(planned),
+                "runs": [p.to_json() for p in planned],
+            }
+        )
+        return
+    table = Table(title=f"{out / spec.campaign}: the plan of `cgscale run` (dry run)")
+    for column in ("run id", "action", "state", "rule", "h", "seed", "reason"):
+        table.add_column(column, overflow="fold")
+    for p in planned:
+        table.add_row(
+            p.run_id,
+            p.action,
+            p.state,
+            p.rule or "",
+            "" if p.factor is None else f"{p.factor:g}",
+            "" if p.seed is None else str(p.seed),
+            Text(p.reason or ""),
+        )
+    stdout.print(table)
+    n = plan_counts(planned)
+    states = {p.state for p in planned if p.action == "run"}
+    why = ", ".join(
+        f"{sum(p.state == s and p.action == 'run' for p in planned)} {s}" for s in sorted(states)
+    )
+    typer.echo(
+        f"dry run: {n['run']} would run" + (f" ({why})" if why else "") + f", {n['done']} done, "
+        f"{n['stale']} stale, {n['running']} running, {n['error']} with an invalid record; "
+        "nothing rendered or run"
+    )
+
+
+@contextmanager
+def stop_on_signals(
+    stop: Callable[[], None], signals: tuple[int, ...] | None = None
+) -> Iterator[list[int]]:
+    """Call ``stop`` on SIGINT/SIGTERM (or ``signals``) while inside; yields the signals got.
+
+    The one place where commands handle signals: the handlers are restored on the way out.
+    """
+    import signal
+
+    received: list[int] = []
+
+    def handler(signum: int, _frame: object) -> None:
+        received.append(signum)
+        stop()
+
+    chosen = signals if signals is not None else (signal.SIGINT, signal.SIGTERM)
+    previous = {sig: signal.signal(sig, handler) for sig in chosen}
+    try:
+        yield received
+    finally:
+        for sig, old in previous.items():
+            signal.signal(sig, old)
+
+
+@command("clean", example="cgscale clean runs/smoke --stale --yes")
+def clean(
+    directory: Annotated[Path, typer.Argument(help="OUT dir or OUT/<campaign> directory.")],
+    stale: Annotated[
+        bool, typer.Option("--stale", help="Remove the run directories of stale runs.")
+    ] = False,
+    yes: Annotated[bool, typer.Option("--yes", "-y", help="Do not ask before removing.")] = False,
+) -> None:
+    """Remove the run directories of stale runs (listed first; asks unless --yes)."""
+    from cgscale.dispatch.state import clean_stale, find_campaign_dir
+
+    def confirm(paths: list[Path]) -> bool:
+        for path in paths:
+            typer.echo(f"  {path}")
+        if yes:
+            return True
+        return typer.confirm(f"remove these {len(paths)} stale run directories?", default=False)
+
+    with reporting():
+        if not stale:
+            raise OptionError("clean", "say what to remove: --stale (the stale runs' directories)")
+        root = find_campaign_dir(directory)
+        log_campaign(root)
+        removed = clean_stale(root, confirm)
+    if removed is None:
+        typer.echo("nothing removed")
+        raise typer.Exit(1)
+    typer.echo(
+        f"{root}: removed {len(removed)} stale run directories"
+        if removed
+        else f"{root}: no stale runs"
+    )
+
+
+@command("init", example="cgscale init mystudy")
+def init(
+    directory: Annotated[Path, typer.Argument(help="Folder to write the campaign into.")],
+    from_: Annotated[
+        str, typer.Option("--from", help="The shipped campaign to start from (smoke, paper ...).")
+    ] = "smoke",
+    force: Annotated[bool, typer.Option("--force", help="Overwrite an existing file.")] = False,
+) -> None:
+    """Write a commented starter campaign DIRECTORY/<name>.yaml to edit and run."""
+    from cgscale.starter import write_starter
+
+    with reporting():
+        path = write_starter(directory, from_, force=force)
+    typer.echo(f"{path}: written; next: cgscale run {path} --out {directory / 'runs'} --dry-run")
+
+
+@command("status", example="cgscale status runs/smoke --json")
 def status(
     directory: Annotated[Path, typer.Argument(help="OUT dir or OUT/<campaign> directory.")],
     as_json: Annotated[bool, typer.Option("--json", help="Machine-readable output.")] = False,
@@ -361,6 +548,7 @@ def status(
 
     with reporting():
         root = find_campaign_dir(directory)
+        log_campaign(root)
         statuses = campaign_status(root)
         batch = _slurm_states(root)
     if as_json:
@@ -421,7 +609,7 @@ def _state_value(states: dict[str, Any] | None, run_id: str) -> str | None:
     return None if state is None else str(state.value)
 
 
-@app.command("run-one")
+@command("run-one", example='cgscale run-one runs/smoke/runs/<run_id> --timeout "10 min"')
 def run_one_command(
     run_dir: Annotated[Path, typer.Argument(help="A rendered run directory.")],
     timeout: Annotated[
@@ -439,6 +627,8 @@ def run_one_command(
     from cgscale.units import parse_quantity
 
     with reporting():
+        if (run_dir.parent.parent / "campaign.json").is_file():
+            log_campaign(run_dir.parent.parent)
         settings: dict[str, Any] = {}
         statepoint = run_dir / "statepoint.json"
         if statepoint.is_file():
@@ -474,7 +664,11 @@ def run_one_command(
         raise typer.Exit(1)
 
 
-@app.command()
+@command(
+    "pack",
+    example="cgscale pack --width 6 --height 12 --porosity 0.2 --rmin 0.02 --rmax 0.04 "
+    "--out pack.txt",
+)
 def pack(
     width: Annotated[str, typer.Option(help="Sample width (a bare number is metres).")],
     height: Annotated[str, typer.Option(help="Sample height.")],
@@ -569,7 +763,7 @@ from cgscale import (  # noqa: E402, F401  (register their commands)
 
 
 def main() -> None:
-    app()
+    app(prog_name="cgscale")  # also under `python -m cgscale`: its help and completion
 
 
 if __name__ == "__main__":

@@ -20,13 +20,16 @@ from cgscale.cli import (
     _warn_not_quasi_static,
     app,
     at_least,
+    command,
     load_spec,
+    log_campaign,
     reporting,
     stderr,
+    stop_on_signals,
 )
 
 
-@app.command("submit")
+@command("submit", example="cgscale submit campaigns/smoke.yaml --out runs --throttle 2 --dry-run")
 def submit_command(
     campaign: Annotated[Path, typer.Argument(help="Campaign YAML file.")],
     out: Annotated[Path, typer.Option("--out", help="Output directory.")] = Path("runs"),
@@ -90,6 +93,7 @@ def submit_command(
         )
         execution = Execution(mpi_ranks=spec.execution.mpi_ranks, timeout_s=spec.execution.timeout)
         root = out / spec.campaign
+        log_campaign(root)
         if dry_run:  # nothing rendered: the run ids come from the run matrix
             from cgscale.expand import expand
 
@@ -145,7 +149,7 @@ def _summary(root: Path, run_ids: list[str]) -> str:
     )
 
 
-@app.command("run-task")
+@command("run-task", example="cgscale run-task runs/smoke --list LIST_FILE --index 0")
 def run_task_command(
     campaign_dir: Annotated[Path, typer.Argument(help="The campaign directory OUT/<campaign>.")],
     list_file: Annotated[Path, typer.Option("--list", help="The array's run-id list file.")],
@@ -161,6 +165,7 @@ def run_task_command(
 
     with reporting():
         at_least("--index", index, 0)
+        log_campaign(campaign_dir)
         run_id = task_run_id(list_file, index)
         run_dir = campaign_dir / "runs" / run_id
         if not (run_dir / STATEPOINT).is_file():
@@ -174,8 +179,7 @@ def run_task_command(
             settings = {}  # run_one reports the broken statepoint itself
         # scancel and Slurm's time limit send SIGTERM: stop LIGGGHTS and leave a record
         cancel = threading.Event()
-        previous = signal.signal(signal.SIGTERM, lambda signum, frame: cancel.set())
-        try:
+        with stop_on_signals(cancel.set, (signal.SIGTERM,)):
             outcome = run_one(
                 run_dir,
                 liggghts=liggghts,
@@ -183,8 +187,6 @@ def run_task_command(
                 timeout=settings.get("timeout_s"),
                 cancel=cancel,
             )
-        finally:
-            signal.signal(signal.SIGTERM, previous)
     rec = outcome.record
     if outcome.ok:
         reused = " (already done)" if outcome.reused else ""

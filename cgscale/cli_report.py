@@ -12,10 +12,10 @@ from typing import Annotated
 
 import typer
 
-from cgscale.cli import app, reporting
+from cgscale.cli import command, log_campaign, reporting
 
 
-@app.command()
+@command("report", example="cgscale report runs/smoke --measure deviator_stress --no-figures")
 def report(
     campaign_dir: Annotated[
         Path, typer.Argument(help="A rendered campaign directory (OUT/<campaign>).")
@@ -42,6 +42,7 @@ def report(
     from cgscale.stats import build_report
 
     with reporting():
+        log_campaign(campaign_dir)
         summary = build_report(campaign_dir, measure=measure, series=series, figures=figures)
     typer.echo(
         f"{summary.results_dir}: {summary.n_used} runs used, {len(summary.excluded)} excluded, "

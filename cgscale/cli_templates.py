@@ -13,12 +13,15 @@ import typer
 from rich.table import Table
 from rich.text import Text
 
-from cgscale.cli import _print_json, app, reporting, stdout
+from cgscale.cli import CONTEXT, _print_json, app, command, reporting, stdout
 
 templates_app = typer.Typer(
+    name="templates",
     help="List the deck templates (CGSCALE_TEMPLATE_PATH, then the built-ins); show one.",
     invoke_without_command=True,
     no_args_is_help=False,
+    context_settings=CONTEXT,
+    epilog="Example: cgscale templates --json",
 )
 app.add_typer(templates_app, name="templates")
 
@@ -51,10 +54,7 @@ def templates_list(
     ctx: typer.Context,
     as_json: Annotated[bool, typer.Option("--json", help="Machine-readable output.")] = False,
 ) -> None:
-    """List every template found by name, with where it was found.
-
-    Example: cgscale templates --json
-    """
+    """List every template found by name, with where it was found."""
     if ctx.invoked_subcommand is not None:
         return
     with reporting():
@@ -72,7 +72,7 @@ def templates_list(
     stdout.print(table)
 
 
-@templates_app.command("show")
+@command("show", example="cgscale templates show ./my_templates/drum --json", on=templates_app)
 def templates_show(
     name: Annotated[str, typer.Argument(help="A template name, or a template folder's path.")],
     as_json: Annotated[bool, typer.Option("--json", help="Machine-readable output.")] = False,

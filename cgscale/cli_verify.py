@@ -10,7 +10,6 @@ from __future__ import annotations
 
 import json
 import math
-import signal
 import sys
 from pathlib import Path
 from typing import TYPE_CHECKING, Annotated
@@ -19,7 +18,18 @@ import typer
 from rich.markup import escape
 from rich.table import Table
 
-from cgscale.cli import OptionError, YesOption, app, at_least, load_spec, reporting, stderr, stdout
+from cgscale.cli import (
+    OptionError,
+    YesOption,
+    at_least,
+    command,
+    load_spec,
+    log_campaign,
+    reporting,
+    stderr,
+    stdout,
+    stop_on_signals,
+)
 
 if TYPE_CHECKING:
     from cgscale.verify import VerifyResult
@@ -37,7 +47,7 @@ def _fixed(value: float | None) -> str:
     return f"{value:.4f}"
 
 
-@app.command()
+@command("verify", example="cgscale verify campaigns/verify.yaml --out runs --factors 2")
 def verify(
     campaign: Annotated[Path, typer.Argument(help="Campaign YAML file.")],
     out: Annotated[
@@ -75,7 +85,6 @@ def verify(
     from cgscale.verify import Verification, parse_factors
 
     console = stderr if as_json else stdout
-    received: list[int] = []
     with reporting():
         at_least("--workers", workers, 1)
         at_least("--horizon", horizon, 1)
@@ -98,17 +107,9 @@ def verify(
             for note in verification.notes:
                 stdout.print(f"[yellow]note:[/yellow] {escape(note)}", highlight=False)
 
-        def stop(signum: int, _frame: object) -> None:
-            received.append(signum)
-            verification.stop()
-
-        previous = {sig: signal.signal(sig, stop) for sig in (signal.SIGINT, signal.SIGTERM)}
-        try:
-            with display:
-                verdict, campaign_result = verification.run()
-        finally:
-            for sig, handler in previous.items():
-                signal.signal(sig, handler)
+        log_campaign(verification.root)
+        with stop_on_signals(verification.stop) as received, display:
+            verdict, campaign_result = verification.run()
     if campaign_result is not None and not as_json:
         display.summary(campaign_result)
     if received:

@@ -676,6 +676,8 @@ class Verification:
             raise SpecError("command line", "--workers", f"must be >= 1, got {workers}")
         self.thermo_tolerance = thermo_tolerance
         self.spec, self.notes = verification_spec(spec, factors)
+        self.root = campaign_dir(out, self.spec)
+        """The verify campaign's directory, ``OUT/<campaign>-verify``."""
         self.out = out
         self.workers = workers
         self.liggghts = liggghts

@@ -213,11 +213,10 @@ def test_status_of_a_non_campaign(tmp_path: Path) -> None:
 def test_report_of_a_campaign_with_no_finished_run(tmp_path: Path) -> None:
     assert CliRunner().invoke(app, ["render", str(TINY8), "--out", str(tmp_path)]).exit_code == 0
     result = CliRunner().invoke(app, ["report", str(tmp_path / "tiny8")])
-    assert result.exit_code == 0, result.output
-    table = (tmp_path / "tiny8" / "results" / "table3.md").read_text()
-    assert "no h = 1: no theory" in table
-    summary = json.loads((tmp_path / "tiny8" / "results" / "summary.json").read_text())
-    assert summary["runs"]["used"] == [] and len(summary["runs"]["excluded"]) == 8
+    # nothing to report (issue 11): exit 1, saying so, and no results/ full of empty files
+    assert result.exit_code == 1, result.output
+    assert "nothing to report: no run is done and usable (8 pending)" in result.output
+    assert not (tmp_path / "tiny8" / "results").exists()
 
 
 def test_eta_extrapolates_time_per_particle_step() -> None:

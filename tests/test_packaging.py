@@ -44,6 +44,8 @@ def test_wheel_contents(wheel: Path) -> None:
     for rule in (ROOT / "cgscale" / "scaling" / "rules").glob("*.yaml"):
         assert f"cgscale/scaling/rules/{rule.name}" in names
     assert "cgscale/scaling/quantities.yaml" in names
+    for campaign in (ROOT / "campaigns").glob("*.yaml"):  # what `cgscale init` copies
+        assert f"cgscale/campaigns/{campaign.name}" in names
     entry_points = next(n for n in names if n.endswith("entry_points.txt"))
     text = zipfile.ZipFile(wheel).read(entry_points).decode()
     assert "cgscale = cgscale.cli:main" in text
@@ -68,3 +70,29 @@ def test_installed_wheel_finds_its_templates(wheel: Path, tmp_path: Path) -> Non
     assert proc.returncode == 0, proc.stderr
     assert str(site / "cgscale" / "templates") in proc.stdout
     assert "biaxial2d" in proc.stdout
+
+
+def test_installed_wheel_writes_a_starter_campaign(wheel: Path, tmp_path: Path) -> None:
+    """`cgscale init` of a pip user: the campaign comes from inside the installed package."""
+    site = tmp_path / "site"
+    zipfile.ZipFile(wheel).extractall(site)
+    proc = subprocess.run(
+        [sys.executable, "-m", "cgscale", "init", str(tmp_path / "study")],
+        capture_output=True,
+        text=True,
+        cwd=tmp_path,
+        env={"PYTHONPATH": str(site), "PATH": "/usr/bin:/bin"},
+        timeout=60,
+    )
+    assert proc.returncode == 0, proc.stderr
+    text = (tmp_path / "study" / "smoke.yaml").read_text()
+    assert text.startswith("# A starter campaign") and "campaign: smoke" in text
+    proc = subprocess.run(
+        [sys.executable, "-c", "import cgscale.starter as s; print(s.campaigns_dir())"],
+        capture_output=True,
+        text=True,
+        cwd=tmp_path,
+        env={"PYTHONPATH": str(site), "PATH": "/usr/bin:/bin"},
+        timeout=60,
+    )
+    assert proc.stdout.strip() == str(site / "cgscale" / "campaigns")

@@ -75,6 +75,7 @@ __all__ = [
     "RunSpec",
     "Status",
     "build_argv",
+    "check_done",
     "load_spec",
     "read_record",
     "run_one",
@@ -101,6 +102,14 @@ def _valid_done(spec: RunSpec, deck_sha256: str) -> dict[str, Any] | None:
     if missing:
         raise RecordError(path, f"output(s) {', '.join(missing)} missing; {hint}")
     return record
+
+
+def check_done(run_dir: Path) -> dict[str, Any] | None:
+    """The run's valid DONE.json (as a rerun would accept it), None without one; reads only.
+
+    :class:`RecordError` when the DONE.json no longer matches the directory."""
+    spec = load_spec(Path(run_dir))
+    return _valid_done(spec, _sha256(spec.run_dir / spec.deck))
 
 
 def _previous_attempts(run_dir: Path) -> int:

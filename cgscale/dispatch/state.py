@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import shutil
+from collections.abc import Callable
 from dataclasses import dataclass
 from enum import StrEnum
 from pathlib import Path
@@ -131,3 +133,22 @@ def campaign_status(campaign_dir: Path) -> list[RunStatus]:
 
 def counts(statuses: list[RunStatus]) -> dict[str, int]:
     return {state.value: sum(s.state is state for s in statuses) for state in RunState}
+
+
+def clean_stale(campaign_dir: Path, confirm: Callable[[list[Path]], bool]) -> list[Path] | None:
+    """Remove the directories of the campaign's stale runs once ``confirm(paths)`` agrees.
+
+    The campaign lock is held throughout, so no ``cgscale run`` starts or runs meanwhile.
+    Returns the removed directories (``[]``: nothing stale), or None when refused.
+    """
+    from cgscale.dispatch.lock import acquire
+
+    with acquire(campaign_dir):
+        stale = [s.run_dir for s in campaign_status(campaign_dir) if s.state is RunState.STALE]
+        if not stale:
+            return []
+        if not confirm(stale):
+            return None
+        for path in stale:
+            shutil.rmtree(path)
+    return stale

@@ -1,0 +1,46 @@
+"""The layout of an output directory: a campaign directory and its run directories.
+
+    DIR/<campaign>/
+      campaign.json          the validated spec and the run matrix of the last render/run
+      cgscale.log            one line per command on this campaign: arguments, version, outcome
+      .cgscale-run.lock      the campaign lock
+      runs/<run_id>/         statepoint.json, the deck, records (DONE/FAILED/INTERRUPTED.json)
+      slurm/                 sbatch scripts, run lists, jobs.json, Slurm's logs
+      results/               the statistics stage's tables and figures
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import socket
+from datetime import UTC, datetime
+from pathlib import Path
+from typing import Any
+
+from cgscale import __version__
+
+CAMPAIGN_INDEX = "campaign.json"
+CAMPAIGN_LOG = "cgscale.log"
+RUNS_DIR = "runs"
+
+
+def append_log(campaign_dir: Path, command: str, arguments: dict[str, Any], outcome: str) -> None:
+    """Append one line to ``campaign_dir/cgscale.log`` (created with the directory's parent).
+
+    One ``write`` of one line in append mode: lines of concurrent commands do not mix.
+    """
+    campaign_dir = Path(campaign_dir)
+    if not campaign_dir.is_dir():
+        return  # nothing was made: there is no campaign to log for
+    stamp = datetime.now(UTC).isoformat(timespec="seconds")
+    args = json.dumps(arguments, default=str, sort_keys=True)
+    line = (
+        f"{stamp} cgscale {__version__} pid {os.getpid()} on {socket.gethostname()}: "
+        f"{command} {args} -> {' '.join(outcome.split())}\n"
+    )
+    fd = os.open(campaign_dir / CAMPAIGN_LOG, os.O_WRONLY | os.O_APPEND | os.O_CREAT, 0o644)
+    try:
+        os.write(fd, line.encode("utf-8"))
+    finally:
+        os.close(fd)
