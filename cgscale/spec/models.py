@@ -16,6 +16,7 @@ from __future__ import annotations
 from typing import TYPE_CHECKING, Annotated, Any, Literal
 
 from pydantic import (
+    AfterValidator,
     BaseModel,
     BeforeValidator,
     ConfigDict,
@@ -82,12 +83,23 @@ class AnalysisSpec(_Section):
         10,
         20,
     ]
+    tolerance: Annotated[Number, Field(gt=0, lt=1)] = 0.05
+    """eps of h_max(eps): the largest |signed bias| of a measure still accepted."""
+
+
+def _launcher(value: str) -> str:
+    from cgscale.dispatch.launch import check_launcher
+
+    return check_launcher(value)
 
 
 class ExecutionSpec(_Section):
     workers: Annotated[StrictInt, Field(ge=1)] = 1
     mpi_ranks: Annotated[StrictInt, Field(ge=1)] = 1
     timeout: Annotated[Time, Field(gt=0)] = 3600.0
+    launcher: Annotated[str, AfterValidator(_launcher)] = "mpirun"
+    """How more than one MPI rank is started: mpirun, mpiexec, srun, or a template string
+    with ``{command}`` and ``{ranks}`` (:mod:`cgscale.dispatch.launch`)."""
 
 
 class CampaignSpec(_Section):

@@ -206,6 +206,8 @@ class Settings:
     measure: Measure
     series: str | None = None
     """A series of the measure to use alone; None: its first, with fallbacks."""
+    tolerance: float = 0.05
+    """eps of h_max(eps) (``analysis.tolerance``)."""
 
 
 def is_reference(h: float) -> bool:
@@ -277,6 +279,7 @@ def settings_from(
         scale_factors=tuple(sorted(float(h) for h in spec.get("scale_factors") or ())),
         measure=chosen,
         series=series,
+        tolerance=float(analysis.get("tolerance") or 0.05),
     )
 
 

@@ -38,6 +38,122 @@ def _save(fig: Figure, path: Path) -> Path:
     return path
 
 
+#: SVG metadata: no date, so reruns give the same bytes.
+SVG_METADATA = {"Date": None, "Creator": None}
+
+
+def _save_png_svg(fig: Figure, path: Path) -> Path:
+    """The PNG at ``path`` and a vector SVG beside it (same name, ``.svg``)."""
+    _save(fig, path)
+    with matplotlib.rc_context({"svg.hashsalt": "cgscale"}):
+        fig.savefig(path.with_suffix(".svg"), format="svg", metadata=SVG_METADATA)
+    return path
+
+
+def _unit_label(unit: str) -> str:
+    return f"[{unit}]" if unit and unit != "1" else "[-]"
+
+
+def fig_bias_vs_scale(bias: pd.DataFrame, settings: Settings, path: Path) -> Path:
+    """Signed bias (mean of (G_i - G_th) / G_th) against h with its 95 % t-interval (and the
+    interval including the uncertainty of the h = 1 reference), a line per rule; zero line."""
+    with matplotlib.style.context("default"), matplotlib.rc_context(STYLE):
+        fig = Figure(figsize=(5.6, 3.6))
+        ax = fig.subplots()
+        for i, rule in enumerate(sorted(set(bias["rule"]))):
+            r = bias[bias["rule"] == rule].sort_values("h")
+            lo = (r["bias"] - r["bias_lo"]).to_numpy(np.float64)
+            hi = (r["bias_hi"] - r["bias"]).to_numpy(np.float64)
+            ax.errorbar(
+                r["h"],
+                r["bias"],
+                yerr=[np.nan_to_num(lo), np.nan_to_num(hi)],
+                fmt="o-",
+                capsize=3,
+                color=_colour(i),
+                label=f"{rule} (t-interval)",
+            )
+            tlo = (r["bias"] - r["bias_total_lo"]).to_numpy(np.float64)
+            thi = (r["bias_total_hi"] - r["bias"]).to_numpy(np.float64)
+            ax.errorbar(
+                r["h"] + 0.01 * (i + 1),
+                r["bias"],
+                yerr=[np.nan_to_num(tlo), np.nan_to_num(thi)],
+                fmt="none",
+                capsize=2,
+                color=_colour(i),
+                alpha=0.4,
+            )
+        ax.axhline(0.0, color="0.3", lw=0.8)
+        ax.set_xlabel("scale factor h [-]")
+        ax.set_ylabel("signed bias (G - G_th) / G_th [-]")
+        ax.set_title(f"{settings.measure.name}: signed bias vs h (95 % intervals)", fontsize=8)
+        if ax.get_legend_handles_labels()[0]:
+            ax.legend(fontsize=7)
+        fig.tight_layout()
+        return _save_png_svg(fig, path)
+
+
+def fig_hmax(
+    panels: list[tuple[str, pd.DataFrame, list[dict], dict[str, pd.DataFrame]]], path: Path
+) -> Path:
+    """Per measure: every sample's signed error against h - 1 with the fitted e = a (h - 1),
+    its 95 % band and +-eps; below it the mean residual per h (the check of the model). One
+    shared y axis per row."""
+    with matplotlib.style.context("default"), matplotlib.rc_context(STYLE):
+        k = max(1, len(panels))
+        fig = Figure(figsize=(3.4 * k, 5.2))
+        axes = fig.subplots(2, k, squeeze=False, sharey="row", height_ratios=[2, 1])
+        for j, (name, points, fits, res) in enumerate(panels):
+            top, bottom = axes[0][j], axes[1][j]
+            for i, fit in enumerate(fits):
+                rule = fit["rule"]
+                pts = points[points["rule"] == rule]
+                top.plot(pts["h"] - 1.0, pts["e"], ".", color=_colour(i), alpha=0.5)
+                if math.isfinite(fit["slope"]):
+                    xmax = max(float(pts["h"].max() - 1.0), 1e-9)
+                    xx = np.linspace(0.0, xmax * 1.1, 20)
+                    t = float(_t975(fit["n"] - 1))
+                    band = t * fit["slope_se"] * xx
+                    top.plot(xx, fit["slope"] * xx, "-", color=_colour(i), label=rule)
+                    top.fill_between(
+                        xx,
+                        fit["slope"] * xx - band,
+                        fit["slope"] * xx + band,
+                        color=_colour(i),
+                        alpha=0.15,
+                    )
+                    eps = fit["tolerance"]
+                    top.axhline(eps, color="0.5", ls="--", lw=0.8)
+                    top.axhline(-eps, color="0.5", ls="--", lw=0.8)
+                r = res.get(rule)
+                if r is not None and len(r):
+                    bottom.errorbar(
+                        r["h"] - 1.0,
+                        r["residual"],
+                        yerr=np.nan_to_num(r["residual_se"].to_numpy(np.float64)),
+                        fmt="o",
+                        capsize=3,
+                        color=_colour(i),
+                    )
+            top.axhline(0.0, color="0.3", lw=0.8)
+            bottom.axhline(0.0, color="0.3", lw=0.8)
+            top.set_title(name, fontsize=8)
+            bottom.set_xlabel("h - 1 [-]")
+            if top.get_legend_handles_labels()[0]:
+                top.legend(fontsize=7)
+        axes[0][0].set_ylabel("signed error e [-]")
+        axes[1][0].set_ylabel("mean residual [-]")
+        fig.tight_layout()
+        return _save_png_svg(fig, path)
+
+
+def _t975(df: int) -> float:
+    from scipy import stats as sps
+
+    return float(sps.t.ppf(0.975, df)) if df >= 1 else math.nan
+
+
 def _column(samples: pd.DataFrame, run_id: str, settings: Settings) -> str:
     """The curve column of the series a sample's measure was obtained from."""
     spec = settings.measure.spec
@@ -417,7 +533,9 @@ __all__ = [
     "fig4_force_strain",
     "fig5_error_vs_scale",
     "fig6_variance_vs_scale",
+    "fig_bias_vs_scale",
     "fig_cost_vs_scale",
+    "fig_hmax",
     "fig_measures_error_vs_scale",
     "fig_rules_error_vs_scale",
     "fig_state_vs_scale",

@@ -34,6 +34,14 @@ from cgscale import __version__
 from cgscale.fileio import replace_dir, staging_dir
 from cgscale.fileio import write_bytes_atomic as write_bytes
 from cgscale.stats import campaign as cs
+from cgscale.stats.bias import (
+    HMAX_COLUMNS,
+    bias_table,
+    hmax_markdown,
+    residuals,
+    signed_errors,
+)
+from cgscale.stats.bias import h_max as hmax_fit
 from cgscale.stats.compare import rules_markdown, rules_table
 from cgscale.stats.cost import COST_READING, cost_markdown, cost_table
 from cgscale.stats.curve import (
@@ -285,6 +293,11 @@ def _measure_files(
     errors, trends = error_tables(samples, settings)
     rules = rules_table(table, errors, entries, settings)
     notes = _notes(settings, samples, table, entries)
+    bias = bias_table(samples, settings)
+    fits = [
+        hmax_fit(samples, settings, settings.tolerance, rule)
+        for rule in sorted(set(samples["rule"]))
+    ]
     out.mkdir(parents=True, exist_ok=True)
     files: list[Path] = []
     for name, frame in (
@@ -293,6 +306,7 @@ def _measure_files(
         ("errors.csv", errors),
         ("trend.csv", trends),
         ("rules.csv", rules),
+        ("bias.csv", bias),
     ):
         write_csv(frame, out / name)
         files.append(out / name)
@@ -310,6 +324,7 @@ def _measure_files(
             fg.fig5_error_vs_scale(errors, trends, settings, out / "fig5_error_vs_scale.png"),
             fg.fig6_variance_vs_scale(errors, settings, out / "fig6_variance_vs_scale.png"),
             fg.fig_rules_error_vs_scale(rules, settings, out / "fig_rules_error_vs_scale.png"),
+            fg.fig_bias_vs_scale(bias, settings, out / "fig_bias_vs_scale.png"),
         ]
     m = settings.measure
     record = {
@@ -325,7 +340,13 @@ def _measure_files(
         "errors": _records(errors),
         "trend": _records(trends),
         "rules": _records(rules),
+        "bias": _records(bias),
+        "h_max": [{**_records(pd.DataFrame([f]))[0], "point": {}} for f in fits],
         "notes": notes,
+        # for the h_max figure: every sample's signed error and the residuals of each fit
+        "_points": samples.assign(e=signed_errors(samples, settings))[["rule", "h", "e"]],
+        "_residuals": {f["rule"]: residuals(samples, settings, f) for f in fits},
+        "_fits": fits,
     }
     return record, files, samples, entries, notes
 
@@ -447,6 +468,13 @@ def _build_report(
         planned[(entry.rule, entry.h)] = planned.get((entry.rule, entry.h), 0) + 1
     write_text(results / "cost.md", cost_markdown(cost, planned))
     files.append(results / "cost.md")
+    hmax = pd.DataFrame(
+        [f for record in per_measure.values() for f in record["_fits"]],
+        columns=list(HMAX_COLUMNS),
+    )
+    write_csv(hmax, results / "hmax.csv")
+    write_text(results / "hmax.md", hmax_markdown(hmax))
+    files += [results / "hmax.csv", results / "hmax.md"]
     overview = measures_table(per_measure)
     write_csv(overview, results / "measures.csv")
     write_text(results / "measures.md", measures_markdown(overview, settings))
@@ -483,9 +511,11 @@ def _build_report(
         "cost": _records(cost),
         "state": {"porosity_basis": basis, "table": _records(state)},
         "measures": {
-            name: {k: v for k, v in record.items() if k != "samples"}
+            name: {k: v for k, v in record.items() if k != "samples" and not k.startswith("_")}
             for name, record in per_measure.items()
         },
+        "h_max": [f for record in per_measure.values() for f in record["h_max"]],
+        "tolerance": settings.tolerance,
         "notes": notes,
     }
     write_text(
@@ -502,11 +532,17 @@ def _build_report(
             "fig5_error_vs_scale.png",
             "fig6_variance_vs_scale.png",
             "fig_rules_error_vs_scale.png",
+            "fig_bias_vs_scale.png",
+            "fig_bias_vs_scale.svg",
         ):
             write_bytes(results / name, (primary_dir / name).read_bytes())
             files.append(results / name)
         files.append(fg.fig_cost_vs_scale(cost, results / "fig_cost_vs_scale.png"))
         files.append(fg.fig_state_vs_scale(state, results / "fig_state_vs_scale.png"))
+        panels = [
+            (name, r["_points"], r["_fits"], r["_residuals"]) for name, r in per_measure.items()
+        ]
+        files.append(fg.fig_hmax(panels, results / "fig_hmax.png"))
         files.append(
             fg.fig_measures_error_vs_scale(overview, results / "fig_measures_error_vs_scale.png")
         )
