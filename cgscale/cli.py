@@ -147,6 +147,23 @@ def load_spec(campaign: Path, yes: bool = False) -> Any:
     return load_campaign(campaign, max_runs=None if yes else MAX_RUNS)
 
 
+def executable(option: str, name: str) -> str:
+    """The absolute path of the executable ``name`` (on the PATH or a path), or exit 2."""
+    import shutil
+
+    found = shutil.which(name)
+    if found is None:
+        raise OptionError(option, f"{name!r} is not an executable (on the PATH or at that path)")
+    return str(Path(found).absolute())
+
+
+LiggghtsOption = Annotated[
+    str,
+    typer.Option(
+        "--liggghts", help="The LIGGGHTS executable (a name on the PATH or a path).", metavar="PATH"
+    ),
+]
+
 YesOption = Annotated[
     bool,
     typer.Option("--yes", "-y", help="Go on past the run-count limit (and other questions)."),
@@ -392,6 +409,7 @@ def run_command(
     as_json: Annotated[
         bool, typer.Option("--json", help="With --dry-run: the plan as JSON.")
     ] = False,
+    liggghts: LiggghtsOption = "liggghts",
     yes: YesOption = False,
 ) -> None:
     """Render and run every run of a campaign that is not done yet, then report."""
@@ -410,7 +428,14 @@ def run_command(
             return
         log_campaign(out / spec.campaign)
         display = CampaignDisplay(stdout, quiet=quiet or not sys.stdout.isatty())
-        runner = LocalCampaign(spec, out, workers=workers, retries=retries, on_event=display.handle)
+        runner = LocalCampaign(
+            spec,
+            out,
+            workers=workers,
+            retries=retries,
+            liggghts=executable("--liggghts", liggghts),
+            on_event=display.handle,
+        )
         with stop_on_signals(runner.stop) as received, display:
             result = runner.run()
     display.summary(result)
@@ -624,6 +649,7 @@ def run_one_command(
 ) -> None:
     """Run LIGGGHTS for one run; write DONE.json or FAILED.json. Exit 0 only if done."""
     from cgscale.dispatch.run_one import run_one
+    from cgscale.layout import campaign_launcher
     from cgscale.units import parse_quantity
 
     with reporting():
@@ -646,7 +672,13 @@ def run_one_command(
                 raise OptionError("--timeout", f"must be a positive duration, got {timeout!r}")
         at_least("--mpi-ranks", mpi_ranks, 1)
         ranks = mpi_ranks if mpi_ranks is not None else int(settings.get("mpi_ranks") or 1)
-        outcome = run_one(run_dir, liggghts=liggghts, mpi_ranks=ranks, timeout=limit)
+        outcome = run_one(
+            run_dir,
+            liggghts=liggghts,
+            mpi_ranks=ranks,
+            timeout=limit,
+            launcher=campaign_launcher(run_dir.parent.parent),
+        )
     if as_json:
         _print_json(outcome.record)
     elif outcome.ok:

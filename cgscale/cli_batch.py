@@ -6,7 +6,6 @@ arguments and calls :mod:`cgscale.dispatch.slurm`.
 
 from __future__ import annotations
 
-import json
 import signal
 import threading
 from pathlib import Path
@@ -16,11 +15,13 @@ import typer
 from rich.markup import escape
 
 from cgscale.cli import (
+    LiggghtsOption,
     YesOption,
     _warn_not_quasi_static,
     app,
     at_least,
     command,
+    executable,
     load_spec,
     log_campaign,
     reporting,
@@ -67,6 +68,14 @@ def submit_command(
             help="Submit only runs that failed or have no record and are not queued or running.",
         ),
     ] = False,
+    runs_per_task: Annotated[
+        int,
+        typer.Option(
+            help="K runs in one array task, one after the other (each with its own record): "
+            "for campaigns of many short runs."
+        ),
+    ] = 1,
+    liggghts: LiggghtsOption = "liggghts",
     yes: YesOption = False,
 ) -> None:
     """Render the campaign and submit its unfinished runs to Slurm as job arrays."""
@@ -83,6 +92,9 @@ def submit_command(
     with reporting():
         at_least("--array-limit", array_limit, 1)
         at_least("--throttle", throttle, 1)
+        at_least("--runs-per-task", runs_per_task, 1)
+        # the default is looked up on the nodes, which may differ from this host
+        liggghts_path = None if liggghts == "liggghts" else executable("--liggghts", liggghts)
         spec = load_spec(campaign, yes)
         options = SlurmOptions(
             partition=partition,
@@ -90,6 +102,8 @@ def submit_command(
             array_limit=array_limit,
             throttle=throttle,
             extra=tuple(sbatch_option or ()),
+            runs_per_task=runs_per_task,
+            liggghts=liggghts_path,
         )
         execution = Execution(mpi_ranks=spec.execution.mpi_ranks, timeout_s=spec.execution.timeout)
         root = out / spec.campaign
@@ -153,40 +167,55 @@ def _summary(root: Path, run_ids: list[str]) -> str:
 def run_task_command(
     campaign_dir: Annotated[Path, typer.Argument(help="The campaign directory OUT/<campaign>.")],
     list_file: Annotated[Path, typer.Option("--list", help="The array's run-id list file.")],
-    index: Annotated[int, typer.Option("--index", help="The array task id (0-based line).")],
+    index: Annotated[int, typer.Option("--index", help="The array task id (0-based).")],
+    runs_per_task: Annotated[
+        int, typer.Option(help="K: this task runs lines K*INDEX+1 .. K*INDEX+K, one after another.")
+    ] = 1,
     liggghts: Annotated[str, typer.Option(help="The LIGGGHTS executable.")] = "liggghts",
 ) -> None:
-    """One array task: run the INDEX-th run of the list file; exit 0 if done, 1 if not.
+    """One array task: run its run(s) of the list file, each with its own record; exit 0 if
+    every one is done, 1 if not.
 
-    SIGTERM (scancel, the job's time limit) stops the run with an INTERRUPTED.json record."""
+    SIGTERM (scancel, the job's time limit) stops the run with an INTERRUPTED.json record and
+    starts none of the task's remaining runs."""
     from cgscale.dispatch.errors import TaskError
-    from cgscale.dispatch.run_one import STATEPOINT, run_one
-    from cgscale.dispatch.slurm import task_run_id
+    from cgscale.dispatch.run_one import run_one
+    from cgscale.dispatch.slurm import task_run_ids
+    from cgscale.layout import STATEPOINT, campaign_launcher, run_execution
 
+    failed = 0
     with reporting():
         at_least("--index", index, 0)
+        at_least("--runs-per-task", runs_per_task, 1)
         log_campaign(campaign_dir)
-        run_id = task_run_id(list_file, index)
-        run_dir = campaign_dir / "runs" / run_id
-        if not (run_dir / STATEPOINT).is_file():
-            raise TaskError(
-                run_dir, f"run {run_id} (line {index + 1} of {list_file}) is not rendered"
-            )
-        settings: dict[str, Any] = {}
-        try:
-            settings = json.loads((run_dir / STATEPOINT).read_text()).get("execution") or {}
-        except (json.JSONDecodeError, AttributeError):
-            settings = {}  # run_one reports the broken statepoint itself
+        run_ids = task_run_ids(list_file, index, runs_per_task)
+        launcher = campaign_launcher(campaign_dir)
         # scancel and Slurm's time limit send SIGTERM: stop LIGGGHTS and leave a record
         cancel = threading.Event()
         with stop_on_signals(cancel.set, (signal.SIGTERM,)):
-            outcome = run_one(
-                run_dir,
-                liggghts=liggghts,
-                mpi_ranks=int(settings.get("mpi_ranks") or 1),
-                timeout=settings.get("timeout_s"),
-                cancel=cancel,
-            )
+            for line, run_id in enumerate(run_ids, start=index * runs_per_task + 1):
+                if cancel.is_set():
+                    break
+                run_dir = campaign_dir / "runs" / run_id
+                if not (run_dir / STATEPOINT).is_file():
+                    raise TaskError(
+                        run_dir, f"run {run_id} (line {line} of {list_file}) is not rendered"
+                    )
+                settings = run_execution(run_dir)
+                outcome = run_one(
+                    run_dir,
+                    liggghts=liggghts,
+                    mpi_ranks=int(settings.get("mpi_ranks") or 1),
+                    timeout=settings.get("timeout_s"),
+                    cancel=cancel,
+                    launcher=launcher,
+                )
+                failed += not _report_task_run(index, run_dir, outcome, cancel.is_set())
+    if failed or cancel.is_set():
+        raise typer.Exit(1)
+
+
+def _report_task_run(index: int, run_dir: Path, outcome: Any, cancelled: bool) -> bool:
     rec = outcome.record
     if outcome.ok:
         reused = " (already done)" if outcome.reused else ""
@@ -194,14 +223,14 @@ def run_task_command(
             f"run-task {index}: {run_dir}: done{reused}, {rec.get('steps')} steps in "
             f"{rec.get('wall_s', 0):.1f} s"
         )
-        return
+        return True
     # Slurm signals every process of the task, LIGGGHTS too, which may record its own error
-    why = "SIGTERM from Slurm (scancel or time limit); " if cancel.is_set() else ""
+    why = "SIGTERM from Slurm (scancel or time limit); " if cancelled else ""
     stderr.print(
         f"[red]{outcome.status}:[/red] {escape(str(run_dir))}: {why}{escape(str(outcome.reason))}",
         highlight=False,
     )
-    raise typer.Exit(1)
+    return False
 
 
 def main() -> None:

@@ -19,10 +19,12 @@ from rich.markup import escape
 from rich.table import Table
 
 from cgscale.cli import (
+    LiggghtsOption,
     OptionError,
     YesOption,
     at_least,
     command,
+    executable,
     load_spec,
     log_campaign,
     reporting,
@@ -75,6 +77,7 @@ def verify(
         ),
     ] = None,
     as_json: Annotated[bool, typer.Option("--json", help="Machine-readable output.")] = False,
+    liggghts: LiggghtsOption = "liggghts",
     yes: YesOption = False,
 ) -> None:
     """Run the campaign's exact-scaled twin (mode exact) at each h and at h = 1, and check
@@ -99,6 +102,7 @@ def verify(
             factors=chosen,
             tolerance=tolerance,
             workers=workers,
+            liggghts=executable("--liggghts", liggghts),
             on_event=display.handle,
             **({} if horizon is None else {"horizon_steps": horizon}),
         )

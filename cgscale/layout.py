@@ -1,12 +1,12 @@
 """The layout of an output directory: a campaign directory and its run directories.
 
-    DIR/<campaign>/
-      campaign.json          the validated spec and the run matrix of the last render/run
-      cgscale.log            one line per command on this campaign: arguments, version, outcome
-      .cgscale-run.lock      the campaign lock
-      runs/<run_id>/         statepoint.json, the deck, records (DONE/FAILED/INTERRUPTED.json)
-      slurm/                 sbatch scripts, run lists, jobs.json, Slurm's logs
-      results/               the statistics stage's tables and figures
+DIR/<campaign>/
+  campaign.json          the validated spec and the run matrix of the last render/run
+  cgscale.log            one line per command on this campaign: arguments, version, outcome
+  .cgscale-run.lock      the campaign lock
+  runs/<run_id>/         statepoint.json, the deck, records (DONE/FAILED/INTERRUPTED.json)
+  slurm/                 sbatch scripts, run lists, jobs.json, Slurm's logs
+  results/               the statistics stage's tables and figures
 """
 
 from __future__ import annotations
@@ -23,6 +23,7 @@ from cgscale import __version__
 CAMPAIGN_INDEX = "campaign.json"
 CAMPAIGN_LOG = "cgscale.log"
 RUNS_DIR = "runs"
+STATEPOINT = "statepoint.json"
 
 
 def append_log(campaign_dir: Path, command: str, arguments: dict[str, Any], outcome: str) -> None:
@@ -44,3 +45,32 @@ def append_log(campaign_dir: Path, command: str, arguments: dict[str, Any], outc
         os.write(fd, line.encode("utf-8"))
     finally:
         os.close(fd)
+
+
+def read_index(campaign_dir: Path) -> dict[str, Any] | None:
+    """``campaign.json`` of ``campaign_dir`` as a dict, None if absent or unreadable."""
+    try:
+        data = json.loads((Path(campaign_dir) / CAMPAIGN_INDEX).read_text(encoding="utf-8"))
+    except (OSError, UnicodeDecodeError, json.JSONDecodeError):
+        return None
+    return data if isinstance(data, dict) else None
+
+
+def campaign_launcher(campaign_dir: Path) -> str:
+    """The campaign's ``execution.launcher`` from its ``campaign.json`` (default ``mpirun``)."""
+    index = read_index(campaign_dir) or {}
+    execution = (index.get("spec") or {}).get("execution") or {}
+    launcher = execution.get("launcher") if isinstance(execution, dict) else None
+    return launcher if isinstance(launcher, str) and launcher else "mpirun"
+
+
+def run_execution(run_dir: Path) -> dict[str, Any]:
+    """The ``execution`` defaults of a run's ``statepoint.json`` (``{}`` if it has none).
+
+    A broken statepoint gives ``{}`` too: the runner reports it when it loads it."""
+    try:
+        data = json.loads((Path(run_dir) / STATEPOINT).read_text(encoding="utf-8"))
+    except (OSError, UnicodeDecodeError, json.JSONDecodeError):
+        return {}
+    settings = data.get("execution") if isinstance(data, dict) else None
+    return settings if isinstance(settings, dict) else {}

@@ -167,6 +167,7 @@ class LocalCampaign:
                 liggghts=self.liggghts,
                 mpi_ranks=self.spec.execution.mpi_ranks,
                 timeout=self.spec.execution.timeout,
+                launcher=self.spec.execution.launcher,
                 cancel=self._cancel,
             )
         finally:

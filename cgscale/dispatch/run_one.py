@@ -34,7 +34,8 @@ from typing import Any
 import numpy as np
 
 from cgscale.dispatch.assess import _assess, _signal_name
-from cgscale.dispatch.errors import DispatchError, ExecutableError, RecordError, RunBusyError
+from cgscale.dispatch.errors import DispatchError, RecordError, RunBusyError
+from cgscale.dispatch.launch import launch_argv, which
 from cgscale.dispatch.records import (
     ATTEMPTS,
     DONE,
@@ -158,27 +159,20 @@ def _locked(run_dir: Path) -> Iterator[None]:
 # ------------------------------------------------------------------ the process
 
 
-def _which(name: str, hint: str) -> str:
-    found = shutil.which(name)
-    if found is None:
-        raise ExecutableError(name, hint)
-    return str(Path(found).resolve()) if os.sep in name else found
-
-
-def build_argv(deck: str, *, liggghts: str, mpi_ranks: int, mpirun: str = "mpirun") -> list[str]:
-    """``[mpirun --allow-run-as-root -np N] stdbuf -oL liggghts -in DECK -log log.liggghts``.
+def build_argv(deck: str, *, liggghts: str, mpi_ranks: int, launcher: str = "mpirun") -> list[str]:
+    """``[LAUNCHER -np N] stdbuf -oL liggghts -in DECK -log log.liggghts``.
 
     ``stdbuf`` wraps ``liggghts`` itself (every rank), since that is whose stdout must be
-    line-buffered. ``--allow-run-as-root`` is an Open MPI option.
+    line-buffered. The launcher (:mod:`cgscale.dispatch.launch`) is used for more than one
+    rank only.
     """
     if mpi_ranks < 1:
-        raise DispatchError(f"mpi_ranks must be at least 1, got {mpi_ranks}")
-    exe = _which(liggghts, "install LIGGGHTS (apt-get install liggghts) or pass its path")
-    stdbuf = _which("stdbuf", "it is part of GNU coreutils")
+        raise DispatchError(f"the number of MPI ranks must be at least 1, got {mpi_ranks}")
+    exe = which(liggghts, "install LIGGGHTS (apt-get install liggghts) or give its path")
+    stdbuf = which("stdbuf", "it is part of GNU coreutils")
     argv = [stdbuf, "-oL", exe, "-in", deck, "-log", LOG]
     if mpi_ranks > 1:
-        mpi = _which(mpirun, "install Open MPI (apt-get install openmpi-bin) or use mpi_ranks=1")
-        argv = [mpi, "--allow-run-as-root", "-np", str(mpi_ranks), *argv]
+        argv = launch_argv(argv, launcher, mpi_ranks)
     # die with the thread that started it, even on a kill -9 of cgscale (Linux only)
     setpriv = shutil.which("setpriv")
     if setpriv is not None:
@@ -295,7 +289,7 @@ def run_one(
     liggghts: str = "liggghts",
     mpi_ranks: int = 1,
     timeout: float | None = None,
-    mpirun: str = "mpirun",
+    launcher: str = "mpirun",
     kill_grace: float = KILL_GRACE_S,
     cancel: threading.Event | None = None,
 ) -> RunOutcome:
@@ -315,7 +309,7 @@ def run_one(
         done = _valid_done(spec, deck_sha256)
         if done is not None:
             return RunOutcome("done", None, run_dir / DONE, done, reused=True)
-        argv = build_argv(spec.deck, liggghts=liggghts, mpi_ranks=mpi_ranks, mpirun=mpirun)
+        argv = build_argv(spec.deck, liggghts=liggghts, mpi_ranks=mpi_ranks, launcher=launcher)
         attempt = _set_aside_outputs(spec)
 
         ex = _execute(argv, run_dir, timeout, kill_grace, cancel)

@@ -184,23 +184,30 @@ class SlurmOptions:
     """At most this many tasks of an array run at once (``--array=0-N%K``)."""
     extra: tuple[str, ...] = ()
     """More sbatch options, one per ``#SBATCH`` line (``--mem=2G``, ``--account=proj``)."""
+    runs_per_task: int = 1
+    """K runs in one array task, one after the other (each with its own record)."""
+    liggghts: str | None = None
+    """The LIGGGHTS executable the tasks run (an absolute path); default ``liggghts``."""
 
     def __post_init__(self) -> None:
         if self.partition is not None and (
             not self.partition or any(ch.isspace() for ch in self.partition)
         ):
-            raise DispatchError(
-                f"--partition must be a Slurm partition name, got {self.partition!r}"
-            )
+            raise DispatchError(f"a Slurm partition name has no spaces, got {self.partition!r}")
         if self.time is not None and not _SLURM_TIME.match(self.time):
             raise DispatchError(
-                f"--time {self.time!r} is not a Slurm time; valid: minutes, MM:SS, HH:MM:SS, "
-                "D-HH, D-HH:MM, D-HH:MM:SS or UNLIMITED"
+                f"time limit {self.time!r} is not a Slurm time; valid: minutes, MM:SS, "
+                "HH:MM:SS, D-HH, D-HH:MM, D-HH:MM:SS or UNLIMITED"
             )
-        if self.array_limit is not None and self.array_limit < 1:
-            raise DispatchError(f"--array-limit must be at least 1, got {self.array_limit}")
-        if self.throttle is not None and self.throttle < 1:
-            raise DispatchError(f"--throttle must be at least 1, got {self.throttle}")
+        for what, value in (
+            ("array limit", self.array_limit),
+            ("throttle", self.throttle),
+            ("number of runs per task", self.runs_per_task),
+        ):
+            if value is not None and value < 1:
+                raise DispatchError(f"the {what} must be at least 1, got {value}")
+        if self.liggghts is not None:
+            _check_path(Path(self.liggghts))
         for line in self.extra:
             if not line.startswith("-") or "\n" in line or "\r" in line:
                 raise DispatchError(
@@ -223,9 +230,14 @@ class ArrayPlan:
     run_ids: tuple[str, ...]
     script: Path
     list_file: Path
+    runs_per_task: int = 1
+
+    @property
+    def tasks(self) -> int:
+        return -(-len(self.run_ids) // self.runs_per_task)
 
     def array_spec(self, throttle: int | None) -> str:
-        spec = f"0-{len(self.run_ids) - 1}"
+        spec = f"0-{self.tasks - 1}"
         return f"{spec}%{throttle}" if throttle is not None else spec
 
 
@@ -277,22 +289,30 @@ def _check_path(path: Path) -> None:
 
 
 def plan_arrays(
-    campaign_dir: Path, run_ids: Sequence[str], array_limit: int, first_number: int = 1
+    campaign_dir: Path,
+    run_ids: Sequence[str],
+    array_limit: int,
+    first_number: int = 1,
+    runs_per_task: int = 1,
 ) -> list[ArrayPlan]:
-    """Split ``run_ids`` into arrays of at most ``array_limit`` tasks, numbered from
-    ``first_number`` (``slurm/array-0001.sh``, ``slurm/array-0002.sh``, ...)."""
-    if array_limit < 1:
-        raise DispatchError(f"array limit must be at least 1, got {array_limit}")
+    """Split ``run_ids`` into arrays of at most ``array_limit`` tasks of ``runs_per_task``
+    runs each, numbered from ``first_number`` (``slurm/array-0001.sh``, ...)."""
+    if array_limit < 1 or runs_per_task < 1:
+        raise DispatchError(
+            f"array limit and runs per task must be at least 1, got {array_limit}, {runs_per_task}"
+        )
     root = slurm_dir(Path(campaign_dir))
     plans = []
-    for k, start in enumerate(range(0, len(run_ids), array_limit)):
+    size = array_limit * runs_per_task
+    for k, start in enumerate(range(0, len(run_ids), size)):
         number = first_number + k
         plans.append(
             ArrayPlan(
                 number=number,
-                run_ids=tuple(run_ids[start : start + array_limit]),
+                run_ids=tuple(run_ids[start : start + size]),
                 script=root / f"array-{number:04d}{SCRIPT_SUFFIX}",
                 list_file=root / f"array-{number:04d}{LIST_SUFFIX}",
+                runs_per_task=runs_per_task,
             )
         )
     return plans
@@ -318,12 +338,22 @@ def sbatch_script(
     _check_path(Path(python))
     logs = str(slurm_dir(campaign_dir) / LOGS_DIR).replace("%", "%%")
     time_limit = options.time
+    k = plan.runs_per_task
     if time_limit is None and execution.timeout_s is not None:
-        time_limit = slurm_time(execution.timeout_s + TIME_MARGIN_S)
+        time_limit = slurm_time(k * execution.timeout_s + TIME_MARGIN_S)
+    task_line = (
+        f"# task i runs the run id on line i + 1 of {plan.list_file.name}"
+        if k == 1
+        else f"# task i runs the run ids on lines {k} i + 1 .. {k} i + {k} of "
+        f"{plan.list_file.name}, one after the other"
+    )
+    tail = [*(["--runs-per-task", str(k)] if k > 1 else [])]
+    if options.liggghts is not None:
+        tail += ["--liggghts", shlex.quote(options.liggghts)]
     lines = [
         "#!/bin/bash",
         f"# cgscale: campaign {campaign}, array {plan.number}, {len(plan.run_ids)} runs;",
-        f"# task i runs the run id on line i + 1 of {plan.list_file.name}",
+        task_line,
         f"#SBATCH --job-name=cgscale-{campaign}",
         f"#SBATCH --array={plan.array_spec(options.throttle)}",
         f"#SBATCH --output={logs}/%A_%a.out",
@@ -351,6 +381,7 @@ def sbatch_script(
                 shlex.quote(str(plan.list_file.absolute())),
                 "--index",
                 '"$SLURM_ARRAY_TASK_ID"',
+                *tail,
             ]
         ),
     ]
@@ -552,13 +583,17 @@ def submit(
         return ArrayJob(plan, text, ("sbatch", "--parsable", str(plan.script)))
 
     if dry_run:
-        plans = plan_arrays(campaign_dir, run_ids, limit, _next_number(campaign_dir))
+        plans = plan_arrays(
+            campaign_dir, run_ids, limit, _next_number(campaign_dir), options.runs_per_task
+        )
         return SubmitResult(campaign_dir, tuple(job(p) for p in plans), True, execution)
 
     (root / LOGS_DIR).mkdir(parents=True, exist_ok=True)
     done: list[ArrayJob] = []
     with _submit_lock(campaign_dir):
-        plans = plan_arrays(campaign_dir, run_ids, limit, _next_number(campaign_dir))
+        plans = plan_arrays(
+            campaign_dir, run_ids, limit, _next_number(campaign_dir), options.runs_per_task
+        )
         for plan in plans:
             array = job(plan)
             _write_text_atomic(plan.list_file, "".join(f"{r}\n" for r in plan.run_ids), 0o644)
@@ -591,6 +626,7 @@ def submit(
                 "time": options.time,
                 "throttle": options.throttle,
                 "mpi_ranks": execution.mpi_ranks,
+                "runs_per_task": plan.runs_per_task,
             }
             _append_job(campaign_dir, campaign, entry)
             done.append(ArrayJob(plan, array.script_text, array.command, job_id, cluster))
@@ -695,14 +731,14 @@ def slurm_states(campaign_dir: str | Path) -> dict[str, JobState]:
     missing = [
         str(s["job_id"])
         for s in subs
-        if any((str(s["job_id"]), i) not in live for i in range(len(s["run_ids"])))
+        if any((str(s["job_id"]), i // _per_task(s)) not in live for i in range(len(s["run_ids"])))
     ]
     accounted = (sacct_states(missing) or {}) if missing else {}
     result: dict[str, JobState] = {}
     for sub in subs:  # oldest first: a later submission of a run overrides an earlier one
         job = str(sub["job_id"])
         for index, run_id in enumerate(sub["run_ids"]):
-            key = (job, index)
+            key = (job, index // _per_task(sub))
             result[str(run_id)] = live.get(key) or accounted.get(key) or JobState.UNKNOWN
     return result
 
@@ -739,16 +775,39 @@ def active_runs(campaign_dir: str | Path, run_ids: Iterable[str]) -> dict[str, J
 # ------------------------------------------------------------------ the array task
 
 
-def task_run_id(list_file: str | Path, index: int) -> str:
-    """The run id on line ``index + 1`` of an array's list file."""
+def _per_task(submission: dict[str, Any]) -> int:
+    k = submission.get("runs_per_task", 1)
+    return k if isinstance(k, int) and k >= 1 else 1
+
+
+def task_run_ids(list_file: str | Path, index: int, runs_per_task: int = 1) -> list[str]:
+    """The run ids of array task ``index``: lines ``K index + 1 .. K index + K``."""
     path = Path(list_file)
+    ids = _list_ids(path)
+    first = index * runs_per_task
+    if not 0 <= first < len(ids):
+        raise TaskError(
+            path,
+            f"task {index} is out of range: the list holds {len(ids)} run ids, "
+            f"{runs_per_task} per task",
+        )
+    return ids[first : first + runs_per_task]
+
+
+def _list_ids(path: Path) -> list[str]:
     try:
         ids = [line.strip() for line in path.read_text(encoding="utf-8").splitlines()]
     except FileNotFoundError:
         raise TaskError(path, "no such run list; submit writes it under slurm/") from None
     except (OSError, UnicodeDecodeError) as exc:
         raise TaskError(path, f"unreadable run list ({exc})") from None
-    ids = [i for i in ids if i]
+    return [i for i in ids if i]
+
+
+def task_run_id(list_file: str | Path, index: int) -> str:
+    """The run id on line ``index + 1`` of an array's list file."""
+    path = Path(list_file)
+    ids = _list_ids(path)
     if not 0 <= index < len(ids):
         raise TaskError(path, f"index {index} is out of range: the list holds {len(ids)} run ids")
     return ids[index]
