@@ -17,7 +17,6 @@ from pathlib import Path
 import pytest
 from typer.testing import CliRunner
 
-import cgscale.cli_batch  # noqa: F401  registers submit and run-task on cgscale.cli.app
 from cgscale.cli import app
 from cgscale.dispatch import DONE, FAILED, read_record, run_one
 from cgscale.dispatch import slurm as sl
@@ -423,7 +422,7 @@ def test_run_task_errors(tmp_path: Path) -> None:
 
 @functools.cache
 def _wired() -> bool:
-    """Does ``python -m cgscale`` know run-task (cgscale.cli imports cgscale.cli_batch)?"""
+    """Does ``python -m cgscale`` know run-task (cgscale.cli registers cgscale.cli.batch)?"""
     proc = subprocess.run(
         [PYTHON, "-m", "cgscale", "run-task", "--help"], capture_output=True, cwd=ROOT
     )
@@ -495,7 +494,7 @@ def slurm_up() -> Iterator[str]:
 @pytest.fixture
 def slurm(slurm_up: str, monkeypatch: pytest.MonkeyPatch) -> None:
     if not _wired():  # until the lead's import line is in cgscale/cli.py
-        monkeypatch.setattr(sl, "ENTRY_MODULE", "cgscale.cli_batch")
+        monkeypatch.setattr(sl, "ENTRY_MODULE", "cgscale.cli")
 
 
 def _wait_for_records(root: Path, run_ids: list[str], timeout: float = 150.0) -> dict[str, dict]:

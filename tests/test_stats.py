@@ -17,7 +17,6 @@ import pandas as pd
 import pytest
 from typer.testing import CliRunner
 
-import cgscale.cli_report  # noqa: F401  (registers `cgscale report`)
 from cgscale.cli import app
 from cgscale.stats import StatsError, build_report
 from cgscale.stats.precision import trend

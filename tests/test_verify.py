@@ -14,12 +14,12 @@ from typer.testing import CliRunner
 
 from cgscale.cli import app
 from cgscale.deck.templates import load_template
-from cgscale.errors import SpecError
 from cgscale.scaling.engine import Mode
 from cgscale.spec.load import load_campaign
 from cgscale.verify import (
     Column,
     PairResult,
+    VerifyInputError,
     column_factors,
     compare_thermo,
     parse_factors,
@@ -40,7 +40,7 @@ BIAXIAL_COLUMNS = thermo_columns(load_template("biaxial2d"))
 def test_parse_factors() -> None:
     assert parse_factors("2, 3.5") == [2.0, 3.5]
     for bad in ("0", "2,-1", "2,x", "inf", ""):
-        with pytest.raises(SpecError, match="--factors"):
+        with pytest.raises(VerifyInputError, match="scale factors"):  # no flag: core code
             parse_factors(bad)
 
 

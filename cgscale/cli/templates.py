@@ -13,7 +13,7 @@ import typer
 from rich.table import Table
 from rich.text import Text
 
-from cgscale.cli import CONTEXT, _print_json, app, command, reporting, stdout
+from cgscale.cli.base import CONTEXT, app, command, print_json, reporting, stdout
 
 templates_app = typer.Typer(
     name="templates",
@@ -60,7 +60,7 @@ def templates_list(
     with reporting():
         rows = _listing()
     if as_json:
-        _print_json({"templates": rows})
+        print_json({"templates": rows})
         return
     table = Table(title="Deck templates (a campaign may also name a folder by path)")
     for column in ("name", "source", "path", "measures"):
@@ -86,7 +86,7 @@ def templates_show(
     with reporting():
         info = describe(resolve_template(name, Path.cwd()))
     if as_json:
-        _print_json(info)
+        print_json(info)
         return
     stdout.print(f"[bold]{info['name']}[/bold] ({info['source']}: {info['path']})")
     stdout.print(Text(info["description"]))

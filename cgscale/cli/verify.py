@@ -18,7 +18,7 @@ import typer
 from rich.markup import escape
 from rich.table import Table
 
-from cgscale.cli import (
+from cgscale.cli.base import (
     LiggghtsOption,
     OptionError,
     YesOption,
@@ -84,8 +84,8 @@ def verify(
     that it reproduces the original: every thermo column over its factor in the growth phase
     (<= 1e-6) and the gradient ratio G_h / (lambda_F G_1) over seeds (|mean - 1| <= T + 2 SE).
     """
-    from cgscale.cli_progress import CampaignDisplay
-    from cgscale.verify import Verification, parse_factors
+    from cgscale.cli.progress import CampaignDisplay
+    from cgscale.verify import Verification, VerifyInputError, parse_factors
 
     console = stderr if as_json else stdout
     with reporting():
@@ -94,7 +94,10 @@ def verify(
         if not (math.isfinite(tolerance) and tolerance > 0):
             raise OptionError("--tolerance", f"must be finite and > 0, got {tolerance}")
         spec = load_spec(campaign, yes)
-        chosen = parse_factors(factors) if factors is not None else None
+        try:
+            chosen = parse_factors(factors) if factors is not None else None
+        except VerifyInputError as exc:
+            raise OptionError("--factors", exc.problem) from None
         display = CampaignDisplay(console, quiet=as_json or not sys.stdout.isatty())
         verification = Verification(
             spec,

@@ -14,11 +14,9 @@ from typing import Annotated, Any
 import typer
 from rich.markup import escape
 
-from cgscale.cli import (
+from cgscale.cli.base import (
     LiggghtsOption,
     YesOption,
-    _warn_not_quasi_static,
-    app,
     at_least,
     command,
     executable,
@@ -27,6 +25,7 @@ from cgscale.cli import (
     reporting,
     stderr,
     stop_on_signals,
+    warn_not_quasi_static,
 )
 
 
@@ -116,7 +115,7 @@ def submit_command(
             from cgscale.deck.render import render_campaign
 
             plans = [r.plan for r in render_campaign(spec, out)]
-        _warn_not_quasi_static(plans)
+        warn_not_quasi_static(plans)
         all_ids = [p.run_id for p in plans]
         chosen = runs_to_submit(root, all_ids, resubmit_failed)
         if not resubmit_failed and chosen:
@@ -231,11 +230,3 @@ def _report_task_run(index: int, run_dir: Path, outcome: Any, cancelled: bool) -
         highlight=False,
     )
     return False
-
-
-def main() -> None:
-    app()
-
-
-if __name__ == "__main__":
-    main()

@@ -12,7 +12,7 @@ from typing import Annotated
 
 import typer
 
-from cgscale.cli import command, log_campaign, reporting
+from cgscale.cli.base import command, log_campaign, reporting
 
 
 @command("report", example="cgscale report runs/smoke --measure deviator_stress --no-figures")

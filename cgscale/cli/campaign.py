@@ -1,0 +1,322 @@
+"""The campaign commands: ``expand``, ``render``, ``run``, ``status``, ``clean``, ``init``."""
+
+from __future__ import annotations
+
+import sys
+from pathlib import Path
+from typing import Annotated, Any
+
+import typer
+from rich.markup import escape
+from rich.table import Table
+from rich.text import Text
+
+from cgscale.cli.base import (
+    LiggghtsOption,
+    OptionError,
+    YesOption,
+    at_least,
+    command,
+    executable,
+    load_spec,
+    log_campaign,
+    print_json,
+    reporting,
+    stderr,
+    stdout,
+    stop_on_signals,
+    warn_not_quasi_static,
+)
+
+
+@command("expand", example="cgscale expand campaigns/smoke.yaml --json")
+def expand(
+    campaign: Annotated[Path, typer.Argument(help="Campaign YAML file.")],
+    as_json: Annotated[bool, typer.Option("--json", help="Machine-readable output.")] = False,
+    yes: YesOption = False,
+) -> None:
+    """Expand a campaign into its run matrix (one row per rule x scale factor x seed)."""
+    from cgscale.expand import expand as expand_runs
+
+    with reporting():
+        spec = load_spec(campaign, yes)
+        plans = expand_runs(spec)
+    warn_not_quasi_static(plans)
+    if as_json:
+        print_json(
+            {
+                "campaign": spec.campaign,
+                "template": spec.template,
+                "mode": spec.mode.value,
+                "rules": list(spec.rule),
+                "runs": [p.to_json() for p in plans],
+            }
+        )
+        return
+    _expand_table(spec, plans)
+
+
+def _expand_table(spec: Any, plans: list[Any]) -> None:
+    table = Table(title=f"campaign {spec.campaign}: {len(plans)} runs ({spec.mode.value})")
+    columns = ["run id", "rule", "h", "seed", "LIGGGHTS seed", "particles", "dt (s)"]
+    columns += ["steps (at most)", "inertial no."]
+    for column in columns:
+        justify = "left" if column in ("run id", "rule") else "right"
+        table.add_column(column, justify=justify)
+    for p in plans:
+        table.add_row(
+            p.run_id,
+            p.rule,
+            f"{p.factor:g}",
+            str(p.seed),
+            str(p.liggghts_seed),
+            str(p.n_particles),
+            f"{p.timestep:.4g}",
+            str(p.planned_steps),
+            "-" if p.inertial_number != p.inertial_number else f"{p.inertial_number:.2e}",
+        )
+    stdout.print(table)
+
+
+@command("render", example="cgscale render campaigns/smoke.yaml --out runs")
+def render(
+    campaign: Annotated[Path, typer.Argument(help="Campaign YAML file.")],
+    out: Annotated[Path, typer.Option("--out", help="Output directory.")] = Path("runs"),
+    yes: YesOption = False,
+) -> None:
+    """Render every run's deck, walls and data file into OUT/<campaign>/runs/<run_id>/."""
+    from cgscale.deck.render import render_campaign
+
+    with reporting():
+        spec = load_spec(campaign, yes)
+        log_campaign(out / spec.campaign)
+        rendered = render_campaign(spec, out)
+    warn_not_quasi_static([r.plan for r in rendered])
+    fresh = sum(r.written for r in rendered)
+    kept = len(rendered) - fresh
+    typer.echo(
+        f"{out / spec.campaign}: {len(rendered)} runs rendered"
+        + (f" ({kept} finished runs left untouched)" if kept else "")
+    )
+    for r in rendered:
+        typer.echo(f"  {r.run_dir}  h={r.plan.factor:g} seed={r.plan.seed}")
+
+
+@command("run", example="cgscale run campaigns/smoke.yaml --out runs --workers 2")
+def run_command(
+    campaign: Annotated[Path, typer.Argument(help="Campaign YAML file.")],
+    out: Annotated[Path, typer.Option("--out", help="Output directory.")] = Path("runs"),
+    workers: Annotated[
+        int | None, typer.Option(help="Concurrent LIGGGHTS runs; default execution.workers.")
+    ] = None,
+    retries: Annotated[int, typer.Option(help="Rerun a failed run up to K more times.")] = 0,
+    quiet: Annotated[bool, typer.Option("--quiet", help="Plain lines, no progress bar.")] = False,
+    dry_run: Annotated[
+        bool,
+        typer.Option(
+            "--dry-run",
+            help="Print the plan (what would run, what is done, what is stale); "
+            "render and run nothing.",
+        ),
+    ] = False,
+    as_json: Annotated[
+        bool, typer.Option("--json", help="With --dry-run: the plan as JSON.")
+    ] = False,
+    liggghts: LiggghtsOption = "liggghts",
+    yes: YesOption = False,
+) -> None:
+    """Render and run every run of a campaign that is not done yet, then report."""
+    from cgscale.cli.progress import CampaignDisplay
+    from cgscale.dispatch.local import LocalCampaign
+    from cgscale.stats import build_report  # now: a long run must not end on newer code
+
+    with reporting():
+        at_least("--workers", workers, 1)
+        at_least("--retries", retries, 0)
+        if as_json and not dry_run:
+            raise OptionError("--json", "goes with --dry-run (a run prints its progress)")
+        spec = load_spec(campaign, yes)
+        if dry_run:
+            _print_plan(spec, out, as_json)
+            return
+        log_campaign(out / spec.campaign)
+        display = CampaignDisplay(stdout, quiet=quiet or not sys.stdout.isatty())
+        runner = LocalCampaign(
+            spec,
+            out,
+            workers=workers,
+            retries=retries,
+            liggghts=executable("--liggghts", liggghts),
+            on_event=display.handle,
+        )
+        with stop_on_signals(runner.stop) as received, display:
+            result = runner.run()
+    display.summary(result)
+    if received:
+        raise typer.Exit(128 + received[0])
+    if any(r.status == "done" for r in result.results):
+        with reporting():
+            report = build_report(result.campaign_dir)
+        typer.echo(f"report: {report.results_dir} ({len(report.files)} files)")
+    if not result.all_done:
+        raise typer.Exit(1)
+
+
+def _print_plan(spec: Any, out: Path, as_json: bool) -> None:
+    from cgscale.dispatch.plan import plan_campaign, plan_counts
+
+    planned = plan_campaign(spec, out)
+    if as_json:
+        print_json(
+            {
+                "campaign_dir": str(out / spec.campaign),
+                "counts": plan_counts(planned),
+                "runs": [p.to_json() for p in planned],
+            }
+        )
+        return
+    table = Table(title=f"{out / spec.campaign}: the plan of `cgscale run` (dry run)")
+    for column in ("run id", "action", "state", "rule", "h", "seed", "reason"):
+        table.add_column(column, overflow="fold")
+    for p in planned:
+        table.add_row(
+            p.run_id,
+            p.action,
+            p.state,
+            p.rule or "",
+            "" if p.factor is None else f"{p.factor:g}",
+            "" if p.seed is None else str(p.seed),
+            Text(p.reason or ""),
+        )
+    stdout.print(table)
+    n = plan_counts(planned)
+    states = {p.state for p in planned if p.action == "run"}
+    why = ", ".join(
+        f"{sum(p.state == s and p.action == 'run' for p in planned)} {s}" for s in sorted(states)
+    )
+    typer.echo(
+        f"dry run: {n['run']} would run" + (f" ({why})" if why else "") + f", {n['done']} done, "
+        f"{n['stale']} stale, {n['running']} running, {n['error']} with an invalid record; "
+        "nothing rendered or run"
+    )
+
+
+@command("clean", example="cgscale clean runs/smoke --stale --yes")
+def clean(
+    directory: Annotated[Path, typer.Argument(help="OUT dir or OUT/<campaign> directory.")],
+    stale: Annotated[
+        bool, typer.Option("--stale", help="Remove the run directories of stale runs.")
+    ] = False,
+    yes: Annotated[bool, typer.Option("--yes", "-y", help="Do not ask before removing.")] = False,
+) -> None:
+    """Remove the run directories of stale runs (listed first; asks unless --yes)."""
+    from cgscale.dispatch.state import clean_stale, find_campaign_dir
+
+    def confirm(paths: list[Path]) -> bool:
+        for path in paths:
+            typer.echo(f"  {path}")
+        if yes:
+            return True
+        return typer.confirm(f"remove these {len(paths)} stale run directories?", default=False)
+
+    with reporting():
+        if not stale:
+            raise OptionError("clean", "say what to remove: --stale (the stale runs' directories)")
+        root = find_campaign_dir(directory)
+        log_campaign(root)
+        removed = clean_stale(root, confirm)
+    if removed is None:
+        typer.echo("nothing removed")
+        raise typer.Exit(1)
+    typer.echo(
+        f"{root}: removed {len(removed)} stale run directories"
+        if removed
+        else f"{root}: no stale runs"
+    )
+
+
+@command("init", example="cgscale init mystudy")
+def init(
+    directory: Annotated[Path, typer.Argument(help="Folder to write the campaign into.")],
+    from_: Annotated[
+        str, typer.Option("--from", help="The shipped campaign to start from (smoke, paper ...).")
+    ] = "smoke",
+    force: Annotated[bool, typer.Option("--force", help="Overwrite an existing file.")] = False,
+) -> None:
+    """Write a commented starter campaign DIRECTORY/<name>.yaml to edit and run."""
+    from cgscale.starter import write_starter
+
+    with reporting():
+        path = write_starter(directory, from_, force=force)
+    typer.echo(f"{path}: written; next: cgscale run {path} --out {directory / 'runs'} --dry-run")
+
+
+@command("status", example="cgscale status runs/smoke --json")
+def status(
+    directory: Annotated[Path, typer.Argument(help="OUT dir or OUT/<campaign> directory.")],
+    as_json: Annotated[bool, typer.Option("--json", help="Machine-readable output.")] = False,
+) -> None:
+    """Counts and per-run state (pending, running, done, failed, interrupted, stale)."""
+    from cgscale.dispatch.state import campaign_status, counts, find_campaign_dir
+
+    with reporting():
+        root = find_campaign_dir(directory)
+        log_campaign(root)
+        statuses = campaign_status(root)
+        batch = _slurm_states(root)
+    if as_json:
+        print_json(
+            {
+                "campaign_dir": str(root),
+                "counts": counts(statuses),
+                "runs": [
+                    {**s.to_json(), **({"slurm": _state_value(batch, s.run_id)} if batch else {})}
+                    for s in statuses
+                ],
+            }
+        )
+        return
+    table = Table(title=f"{root}: {len(statuses)} runs")
+    columns = ["run id", "state", "rule", "h", "seed", "attempt", "wall (s)", "reason"]
+    if batch:
+        columns.insert(2, "slurm")
+    for column in columns:
+        table.add_column(column, overflow="fold")
+    for s in statuses:
+        slurm_cell = [_state_value(batch, s.run_id) or ""] if batch else []
+        table.add_row(
+            s.run_id,
+            s.state.value,
+            *slurm_cell,
+            s.rule or "",
+            "" if s.factor is None else f"{s.factor:g}",
+            "" if s.seed is None else str(s.seed),
+            "" if s.attempt is None else str(s.attempt),
+            "" if s.wall_s is None else f"{s.wall_s:.1f}",
+            Text(s.reason or ""),
+        )
+    stdout.print(table)
+    summary = ", ".join(f"{n} {k}" for k, n in counts(statuses).items() if n)
+    typer.echo(summary or "no runs")
+
+
+def _slurm_states(root: Path) -> dict[str, Any] | None:
+    """Slurm's state of each submitted run, or None if nothing was submitted."""
+    if not (root / "slurm" / "jobs.json").is_file():
+        return None
+    from cgscale.dispatch.errors import ExecutableError, SlurmError
+    from cgscale.dispatch.slurm import slurm_states
+
+    try:
+        return slurm_states(root)
+    except (SlurmError, ExecutableError) as exc:
+        stderr.print(
+            f"[yellow]warning:[/yellow] {escape(str(exc))}; showing the records only",
+            highlight=False,
+        )
+        return {}
+
+
+def _state_value(states: dict[str, Any] | None, run_id: str) -> str | None:
+    state = (states or {}).get(run_id)
+    return None if state is None else str(state.value)
