@@ -172,8 +172,8 @@ def test_states_of_bundled_runs(tmp_path: Path, monkeypatch: pytest.MonkeyPatch)
     (tmp_path / "slurm" / "jobs.json").write_text(json.dumps({"submissions": subs}))
     live = {("7", 0): sl.JobState.COMPLETED, ("7", 1): sl.JobState.RUNNING}
     live[("7", 2)] = sl.JobState.PENDING
-    monkeypatch.setattr(sl, "squeue_states", lambda ids: live)
-    monkeypatch.setattr(sl, "sacct_states", lambda ids: None)
+    monkeypatch.setattr(sl.states, "squeue_states", lambda ids: live)
+    monkeypatch.setattr(sl.states, "sacct_states", lambda ids: None)
     states = sl.slurm_states(tmp_path)
     assert states == {
         "a": sl.JobState.COMPLETED,

@@ -50,13 +50,18 @@ PYTHON = os.path.abspath(sys.executable)
 
 def _check_golden(name: str, text: str) -> None:
     path = GOLDEN / name
-    if not path.exists():  # first run, or deleted on purpose: record what is rendered now
+    if os.environ.get("CGSCALE_REGENERATE_GOLDEN") == "1":  # on purpose: record it anew
         path.parent.mkdir(parents=True, exist_ok=True)
         path.write_text(text, encoding="utf-8")
+    if not path.exists():  # a missing golden file must fail, not be written silently
+        pytest.fail(
+            f"tests/golden/{name} is missing; CGSCALE_REGENERATE_GOLDEN=1 writes it from the "
+            "current output (check it before committing)"
+        )
     recorded = path.read_text(encoding="utf-8")
     assert text == recorded, (
         f"the sbatch script differs from tests/golden/{name}; "
-        f"delete tests/golden/{name} to regenerate if this change is intended\n"
+        f"rerun with CGSCALE_REGENERATE_GOLDEN=1 to record it if this change is intended\n"
         f"--- recorded\n{recorded}--- rendered now\n{text}"
     )
 
@@ -265,7 +270,7 @@ def test_runs_to_submit(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None
     root = _fake_campaign(tmp_path / "c", records)
     ids = list(records)
     # no jobs.json: Slurm is not asked at all
-    monkeypatch.setattr(sl, "squeue_states", lambda ids: pytest.fail("squeue asked"))
+    monkeypatch.setattr(sl.states, "squeue_states", lambda ids: pytest.fail("squeue asked"))
     assert runs_to_submit(root, ids, resubmit_failed=False) == ["b", "c", "d", "e"]
     assert runs_to_submit(root, ids, resubmit_failed=True) == ["b", "c", "d", "e"]
     # d is pending and e running in the latest submission; c's old task failed
@@ -276,8 +281,8 @@ def test_runs_to_submit(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None
         ("9", 0): JobState.PENDING,
         ("9", 1): JobState.RUNNING,
     }
-    monkeypatch.setattr(sl, "squeue_states", lambda ids: live)
-    monkeypatch.setattr(sl, "sacct_states", lambda ids: None)
+    monkeypatch.setattr(sl.states, "squeue_states", lambda ids: live)
+    monkeypatch.setattr(sl.states, "sacct_states", lambda ids: None)
     assert runs_to_submit(root, ids, resubmit_failed=False) == ["b", "c", "d", "e"]
     assert runs_to_submit(root, ids, resubmit_failed=True) == ["b", "c"]
     assert sl.active_runs(root, ids) == {"d": JobState.PENDING, "e": JobState.RUNNING}
@@ -290,21 +295,21 @@ def test_slurm_states_latest_submission_wins(
 ) -> None:
     root = tmp_path / "c"
     _fake_jobs(root, [("7", ["x", "y", "z"]), ("9", ["y"])])
-    monkeypatch.setattr(sl, "squeue_states", lambda ids: {("9", 0): JobState.RUNNING})
+    monkeypatch.setattr(sl.states, "squeue_states", lambda ids: {("9", 0): JobState.RUNNING})
     asked: list[list[str]] = []
 
     def sacct(ids: list[str]) -> dict:
         asked.append(sorted(ids))
         return {("7", 0): JobState.COMPLETED, ("7", 1): JobState.CANCELLED}
 
-    monkeypatch.setattr(sl, "sacct_states", sacct)
+    monkeypatch.setattr(sl.states, "sacct_states", sacct)
     assert slurm_states(root) == {
         "x": JobState.COMPLETED,  # from accounting
         "y": JobState.RUNNING,  # job 9 overrides job 7's CANCELLED
         "z": JobState.UNKNOWN,  # neither knows it
     }
     assert asked == [["7"]]  # only jobs squeue does not fully know
-    monkeypatch.setattr(sl, "sacct_states", lambda ids: None)  # accounting disabled
+    monkeypatch.setattr(sl.states, "sacct_states", lambda ids: None)  # accounting disabled
     assert slurm_states(root)["x"] is JobState.UNKNOWN
     assert slurm_states(tmp_path / "nothing-submitted") == {}
 
@@ -384,8 +389,8 @@ def test_plain_submit_refuses_runs_already_queued(
     ids = [p.run_id for p in expand(load_campaign(campaign))]
     out = tmp_path / "out"
     _fake_jobs(out / "busy", [("41", ids)])
-    monkeypatch.setattr(sl, "squeue_states", lambda job_ids: {("41", 0): JobState.RUNNING})
-    monkeypatch.setattr(sl, "sacct_states", lambda job_ids: None)
+    monkeypatch.setattr(sl.states, "squeue_states", lambda job_ids: {("41", 0): JobState.RUNNING})
+    monkeypatch.setattr(sl.states, "sacct_states", lambda job_ids: None)
     result = runner.invoke(app, ["submit", str(campaign), "--out", str(out)])
     assert result.exit_code == 2, result.output
     assert f"1 of these runs are already queued or running in Slurm ({ids[0]} (RUNNING))" in (
@@ -494,7 +499,7 @@ def slurm_up() -> Iterator[str]:
 @pytest.fixture
 def slurm(slurm_up: str, monkeypatch: pytest.MonkeyPatch) -> None:
     if not _wired():  # until the lead's import line is in cgscale/cli.py
-        monkeypatch.setattr(sl, "ENTRY_MODULE", "cgscale.cli")
+        monkeypatch.setattr(sl.script, "ENTRY_MODULE", "cgscale.cli")
 
 
 def _wait_for_records(root: Path, run_ids: list[str], timeout: float = 150.0) -> dict[str, dict]:
@@ -701,3 +706,14 @@ def test_scancel_leaves_a_record(slurm: None, tmp_path: Path) -> None:
     assert not (run.run_dir / DONE).exists()
     assert slurm_states(root)[run.plan.run_id] in (JobState.CANCELLED, JobState.UNKNOWN)
     assert runs_to_submit(root, [run.plan.run_id], resubmit_failed=True) == [run.plan.run_id]
+
+
+def test_a_missing_golden_file_fails(monkeypatch: pytest.MonkeyPatch, tmp_path: Path) -> None:
+    monkeypatch.setattr(sys.modules[__name__], "GOLDEN", tmp_path)
+    monkeypatch.delenv("CGSCALE_REGENERATE_GOLDEN", raising=False)
+    with pytest.raises(pytest.fail.Exception, match="is missing"):
+        _check_golden("nothing.sh", "#!/bin/bash\n")
+    assert not (tmp_path / "nothing.sh").exists()
+    monkeypatch.setenv("CGSCALE_REGENERATE_GOLDEN", "1")
+    _check_golden("nothing.sh", "#!/bin/bash\n")
+    assert (tmp_path / "nothing.sh").read_text() == "#!/bin/bash\n"
