@@ -1,4 +1,4 @@
-"""Expand a campaign into its run matrix: one run per rule x scale factor x seed.
+"""Expand a campaign into its run matrix: one run per sweep point x rule x scale factor x seed.
 
 Each run's identity is its *statepoint*: the rule, the mode, the scale factor,
 the seed and campaign seed, the template's name and content hash, and every
@@ -63,6 +63,10 @@ class RunPlan:
     statepoint: dict[str, Any] = field(repr=False)
     planned_steps: int = 0
     """The most steps the run can take (the template's ``run.planned_steps``), for the ETA."""
+    point: dict[str, Any] = field(default_factory=dict)
+    """The sweep point of the run (``{}`` without a sweep)."""
+    spec: CampaignSpec | None = field(default=None, repr=False, compare=False)
+    """The campaign of the run's sweep point (the campaign itself without a sweep)."""
 
     @property
     def quasi_static(self) -> bool:
@@ -82,6 +86,7 @@ class RunPlan:
             "steps": dict(self.steps),
             "inertial_number": None if math.isnan(self.inertial_number) else self.inertial_number,
             "planned_steps": self.planned_steps,
+            "point": dict(self.point),
         }
 
 
@@ -99,7 +104,12 @@ def _expected_particles(template: Template, spec: CampaignSpec, p: dict[str, flo
 
 
 def plan_run(
-    spec: CampaignSpec, template: Template, rule_name: str, h: float, seed: int
+    spec: CampaignSpec,
+    template: Template,
+    rule_name: str,
+    h: float,
+    seed: int,
+    point: dict[str, Any] | None = None,
 ) -> RunPlan:
     """Scale the template's parameters for one (rule, h, seed) and derive the run's numbers."""
     rule = get_rule(rule_name)
@@ -123,6 +133,8 @@ def plan_run(
         "campaign_seed": int(spec.campaign_seed),
         "parameters": params,
     }
+    if point:  # only a swept campaign's runs carry it: unswept run ids stay as they were
+        statepoint["point"] = dict(point)
     dt = run_value(template, "timestep", spec, params)
     assert dt is not None  # the template loader requires run.timestep
     steps = step_plan(template, params, spec)
@@ -141,6 +153,8 @@ def plan_run(
         steps=steps,
         inertial_number=math.nan if inertial is None else inertial,
         planned_steps=int(planned) if planned is not None else max(steps.values(), default=0),
+        point=dict(point or {}),
+        spec=spec,
         parameters=params,
         statepoint=statepoint,
     )
@@ -150,7 +164,8 @@ def expand(spec: CampaignSpec) -> list[RunPlan]:
     """Every run of the campaign, ordered by rule, scale factor, seed as in the spec."""
     template = template_of(spec)
     return [
-        plan_run(spec, template, rule, h, seed)
+        plan_run(point_spec, template, rule, h, seed, point)
+        for point, point_spec in spec.points()
         for rule in spec.rule
         for h in spec.scale_factors
         for seed in spec.seeds

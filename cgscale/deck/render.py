@@ -86,6 +86,7 @@ def _generate(template: Template, spec: CampaignSpec, p: dict[str, float], seed:
 def make_packing(spec: CampaignSpec, plan: RunPlan) -> Packing | None:
     """The run's packing (None for a template without one). In mode exact: the h = 1
     packing with every length times lambda_L."""
+    spec = plan.spec or spec  # the campaign of the run's sweep point
     template = template_of(spec)
     if not template.packing:
         return None
@@ -237,6 +238,7 @@ def render_run(spec: CampaignSpec, plan: RunPlan, run_dir: Path) -> Rendered:
     """Render one run into ``run_dir`` (created); a finished run is left untouched."""
     if (run_dir / "DONE.json").exists():
         return Rendered(plan, run_dir, written=False)
+    spec = plan.spec or spec  # the campaign of the run's sweep point
     template = template_of(spec)
     check_numerics(plan, template, spec)
     packing = make_packing(spec, plan)

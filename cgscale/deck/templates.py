@@ -83,6 +83,7 @@ CORE_KEYS = {
     "campaign_seed",
     "analysis",
     "execution",
+    "sweep",
 }
 _DECL_KEYS = {"quantity", "unit", "level", "from", "when", "doc"}
 _LEAF_KEYS = {"unit", "type", "choices", "default", "gt", "ge", "lt", "le", "help"}

@@ -18,6 +18,7 @@ from cgscale.deck.expressions import ExpressionError, evaluate, format_message
 from cgscale.deck.templates import Template, resolve_template, template_names
 from cgscale.errors import CgscaleError, SpecError, TemplateError, UnknownNameError
 from cgscale.spec.models import MAX_SEEDS, CampaignSpec, spec_model
+from cgscale.spec.sweep import SweepError, apply, points_of
 from cgscale.suggest import did_you_mean
 
 Loc = tuple[str | int, ...]
@@ -185,7 +186,11 @@ def _length(value: object) -> int | None:
 
 
 def _check_size(
-    raw: dict[str, Any], path: str | Path, lines: dict[Loc, int], max_runs: int | None
+    raw: dict[str, Any],
+    path: str | Path,
+    lines: dict[Loc, int],
+    max_runs: int | None,
+    n_points: int = 1,
 ) -> None:
     """Bound every count the campaign multiplies, from the raw YAML, before anything is made.
 
@@ -216,12 +221,13 @@ def _check_size(
     n_rules = _length(raw.get("rule"))
     if max_runs is None or not (n_seeds and n_factors and n_rules):
         return
-    total = n_rules * n_factors * n_seeds
+    total = n_rules * n_factors * n_seeds * n_points
     if total > max_runs:
+        points = f" x {n_points:,} sweep point(s)" if n_points > 1 else ""
         raise _error(
             path,
             ("seeds",),
-            f"{n_rules} rule(s) x {n_factors} scale factor(s) x {n_seeds:,} seed(s) = "
+            f"{n_rules} rule(s) x {n_factors} scale factor(s) x {n_seeds:,} seed(s){points} = "
             f"{total:,} runs, more than the limit of {max_runs:,} runs; nothing was expanded "
             "(confirm the size to go on)",
             lines,
@@ -266,11 +272,48 @@ def parse_campaign(
             path, "", f"expected a mapping of campaign keys, got a YAML {type(raw).__name__}"
         )
     lines = _line_map(text)
-    _check_size(raw, path, lines, max_runs)
+    try:
+        points = points_of(raw.get("sweep"))
+    except SweepError as exc:
+        raise _error(path, ("sweep", *exc.loc), exc.problem, lines) from None
+    _check_size(raw, path, lines, max_runs, n_points=max(1, len(points)))
     template = _template_of(raw, path, lines)
     model = spec_model(template)
+    if not points:
+        return _validated(model, raw, template, path, lines)
+    specs = []
+    form_is_list = isinstance(raw.get("sweep"), list)
+    for index, point in enumerate(points):
+        try:
+            point_raw = apply(raw, point)
+        except SweepError as exc:
+            raise _error(path, ("sweep", *exc.loc), exc.problem, lines) from None
+        try:
+            specs.append((point, _validated(model, point_raw, template, path, lines)))
+        except SpecError as exc:
+            swept = next((k for k in point if exc.key == k or exc.key.startswith(k + ".")), None)
+            where: Loc = ("sweep", index) if form_is_list else ("sweep",)
+            if swept is not None:
+                where = (*where, swept) if form_is_list else ("sweep", swept)
+            values = ", ".join(f"{k} = {v}" for k, v in point.items())
+            problem = f"point {index} ({values}): {exc.key or 'campaign'}: {exc.problem}"
+            raise _error(path, where, problem, lines) from None
+    first = specs[0][1]
+    spec = first.model_copy(update={"sweep": raw["sweep"]})
+    spec._points = specs
+    return spec
+
+
+def _validated(
+    model: type[CampaignSpec],
+    raw: dict[str, Any],
+    template: Template,
+    path: str | Path,
+    lines: dict[Loc, int],
+) -> CampaignSpec:
+    """One campaign (or one sweep point) validated: the model, then the checks."""
     try:
-        spec = model.model_validate(raw)
+        spec = model.model_validate({k: v for k, v in raw.items() if k != "sweep"})
     except ValidationError as exc:
         errors = exc.errors()
         # A misspelt key also makes the right one "missing": report the misspelling.

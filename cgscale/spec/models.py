@@ -117,8 +117,16 @@ class CampaignSpec(_Section):
     """Root of every derived random seed (packings and LIGGGHTS)."""
     analysis: AnalysisSpec = AnalysisSpec()
     execution: ExecutionSpec = ExecutionSpec()
+    sweep: Any = None
+    """Points of a sweep over campaign keys (:mod:`cgscale.spec.sweep`), as written."""
     _template: Any = PrivateAttr(default=None)
     _base_dir: Any = PrivateAttr(default=None)
+    _points: Any = PrivateAttr(default=None)
+
+    def points(self) -> list[tuple[dict[str, Any], CampaignSpec]]:
+        """``(point, campaign of that point)`` for every sweep point; one ``({}, self)``
+        without a sweep."""
+        return list(self._points) if self._points else [({}, self)]
 
     def template_sections(self) -> dict[str, Any]:
         """The template's sections of this campaign (everything not owned by cgscale)."""

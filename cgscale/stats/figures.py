@@ -94,6 +94,41 @@ def fig_bias_vs_scale(bias: pd.DataFrame, settings: Settings, path: Path) -> Pat
         return _save_png_svg(fig, path)
 
 
+def fig_points_bias(bias: pd.DataFrame, keys: list[str], path: Path) -> Path:
+    """The primary measure's signed bias against h, a line per sweep point (and rule), with
+    its 95 % t-interval; one panel per rule, one shared y axis; a zero line."""
+    rules = sorted(set(bias["rule"])) if len(bias) else []
+    with matplotlib.style.context("default"), matplotlib.rc_context(STYLE):
+        fig = Figure(figsize=(4.2 * max(1, len(rules)), 3.4))
+        axes = fig.subplots(1, max(1, len(rules)), squeeze=False, sharey=True)[0]
+        for ax, rule in zip(axes, rules, strict=False):
+            of_rule = bias[bias["rule"] == rule]
+            groups = of_rule.groupby(keys, sort=False) if keys else [((), of_rule)]
+            for i, (values, group) in enumerate(groups):
+                values = values if isinstance(values, tuple) else (values,)
+                name = ", ".join(f"{k} = {v}" for k, v in zip(keys, values, strict=True))
+                r = group.sort_values("h")
+                lo = np.nan_to_num((r["bias"] - r["bias_lo"]).to_numpy(np.float64))
+                hi = np.nan_to_num((r["bias_hi"] - r["bias"]).to_numpy(np.float64))
+                ax.errorbar(
+                    r["h"],
+                    r["bias"],
+                    yerr=[lo, hi],
+                    fmt="o-",
+                    capsize=3,
+                    color=_colour(i),
+                    label=name,
+                )
+            ax.axhline(0.0, color="0.3", lw=0.8)
+            ax.set_title(f"{rule}: signed bias per sweep point", fontsize=8)
+            ax.set_xlabel("scale factor h [-]")
+            if ax.get_legend_handles_labels()[0]:
+                ax.legend(fontsize=7)
+        axes[0].set_ylabel("signed bias (G - G_th) / G_th [-]")
+        fig.tight_layout()
+        return _save_png_svg(fig, path)
+
+
 def fig_hmax(
     panels: list[tuple[str, pd.DataFrame, list[dict], dict[str, pd.DataFrame]]], path: Path
 ) -> Path:
@@ -537,6 +572,7 @@ __all__ = [
     "fig_cost_vs_scale",
     "fig_hmax",
     "fig_measures_error_vs_scale",
+    "fig_points_bias",
     "fig_rules_error_vs_scale",
     "fig_state_vs_scale",
 ]

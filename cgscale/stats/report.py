@@ -55,6 +55,7 @@ from cgscale.stats.curve import (
 from cgscale.stats.errors import NothingToReport
 from cgscale.stats.precision import error_tables
 from cgscale.stats.state import state_markdown, state_table, write_state
+from cgscale.stats.sweep import build_swept, sweep_points
 
 RESULTS_DIR = "results"
 MEASURES_DIR = "measures"
@@ -282,6 +283,7 @@ def _measure_files(
     *,
     figures: bool,
     states: dict[str, dict[str, Any]] | None = None,
+    point: dict[str, Any] | None = None,
 ) -> tuple[dict[str, Any], list[Path], pd.DataFrame, list[cs.RunEntry], list[str]]:
     """One measure's samples, Table 3, errors, trend, rules table and figures 4-6 in ``out``."""
     samples, built, entries = cs.analyse_runs(
@@ -341,7 +343,7 @@ def _measure_files(
         "trend": _records(trends),
         "rules": _records(rules),
         "bias": _records(bias),
-        "h_max": [{**_records(pd.DataFrame([f]))[0], "point": {}} for f in fits],
+        "h_max": [{**_records(pd.DataFrame([f]))[0], "point": dict(point or {})} for f in fits],
         "notes": notes,
         # for the h_max figure: every sample's signed error and the residuals of each fit
         "_points": samples.assign(e=signed_errors(samples, settings))[["rule", "h", "e"]],
@@ -368,16 +370,19 @@ def build_report(
     """
     final = Path(campaign_dir) / RESULTS_DIR
     staging = staging_dir(final)
+    options = {
+        "measure": measure,
+        "window": window,
+        "sample_counts": sample_counts,
+        "series": series,
+        "figures": figures,
+    }
     try:
-        summary = _build_report(
-            Path(campaign_dir),
-            staging,
-            measure=measure,
-            window=window,
-            sample_counts=sample_counts,
-            series=series,
-            figures=figures,
-        )
+        points = sweep_points(cs.load_index(Path(campaign_dir)))
+        if points:
+            summary = build_swept(Path(campaign_dir), staging, points, _build_report, options)
+        else:
+            summary = _build_report(Path(campaign_dir), staging, **options)
         replace_dir(staging, final)
     finally:
         shutil.rmtree(staging, ignore_errors=True)
@@ -394,6 +399,8 @@ def _build_report(
     sample_counts: tuple[int, ...] | None = None,
     series: str | None = None,
     figures: bool = True,
+    only: set[str] | None = None,
+    point: dict[str, Any] | None = None,
 ) -> ReportSummary:
     """Build the results of ``campaign_dir`` into ``results`` (and every run's ``curve.csv``).
 
@@ -404,6 +411,9 @@ def _build_report(
     """
     index = cs.load_index(campaign_dir)
     entries, extra = cs.discover_runs(campaign_dir, index)
+    if only is not None:  # one sweep point: its runs alone, its own h = 1 reference
+        entries = [e for e in entries if e.run_id in only]
+        extra = []
     catalogue = _measure_catalogue(campaign_dir, entries)
     settings = cs.settings_from(
         index,
@@ -420,7 +430,14 @@ def _build_report(
     curves: dict[str, pd.DataFrame] = {}
     states: dict[str, dict[str, Any]] = {}
     primary, files, samples, analysed, notes = _measure_files(
-        campaign_dir, entries, settings, curves, results, figures=False, states=states
+        campaign_dir,
+        entries,
+        settings,
+        curves,
+        results,
+        figures=False,
+        states=states,
+        point=point,
     )
     if samples.empty:
         raise NothingToReport(campaign_dir, [e.status for e in analysed])
@@ -458,6 +475,7 @@ def _build_report(
             results / MEASURES_DIR / name,
             figures=figures,
             states=states,
+            point=point,
         )
         per_measure[name] = record
         files += written

@@ -1,0 +1,132 @@
+"""The report of a swept campaign: one study per sweep point, and the tables side by side.
+
+Every point is reported on its own into ``results/points/<label>/`` (all the files of an
+unswept campaign, its theory values from its own h = 1 samples); the top of ``results/``
+holds every table of every point concatenated, with one column per swept key named by the
+dotted key (``material.friction``) in front, and ``summary.json`` lists the points, their
+folders and every h_max with its point.
+"""
+
+from __future__ import annotations
+
+import json
+from collections.abc import Callable
+from pathlib import Path
+from typing import Any
+
+import pandas as pd
+
+from cgscale import __version__
+from cgscale.spec.sweep import label
+from cgscale.stats.curve import write_csv, write_text
+from cgscale.stats.errors import NothingToReport
+
+POINTS_DIR = "points"
+#: Tables set side by side across points, with the point's keys in front.
+COMBINED = (
+    "samples.csv",
+    "table3.csv",
+    "errors.csv",
+    "trend.csv",
+    "rules.csv",
+    "bias.csv",
+    "hmax.csv",
+    "state.csv",
+    "measures.csv",
+    "cost.csv",
+)
+
+
+def sweep_points(index: dict[str, Any]) -> list[dict[str, Any]]:
+    """The sweep points of a campaign's runs, in order; ``[]`` for an unswept campaign."""
+    seen: list[dict[str, Any]] = []
+    for run in index.get("runs") or []:
+        point = run.get("point") or {}
+        if point and point not in seen:
+            seen.append(point)
+    return seen
+
+
+def build_swept(
+    campaign_dir: Path,
+    results: Path,
+    points: list[dict[str, Any]],
+    build_one: Callable[..., Any],
+    options: dict[str, Any],
+) -> Any:
+    """Report every point into ``results/points/<label>/``, then combine their tables."""
+    from cgscale.stats import campaign as cs
+
+    index = cs.load_index(campaign_dir)
+    keys = list(dict.fromkeys(k for p in points for k in p))
+    summaries: list[tuple[dict[str, Any], Any, Path]] = []
+    skipped: list[str] = []
+    for point in points:
+        only = {str(r["run_id"]) for r in index["runs"] if (r.get("point") or {}) == point}
+        folder = results / POINTS_DIR / label(point)
+        try:
+            summaries.append(
+                (point, build_one(campaign_dir, folder, only=only, point=point, **options), folder)
+            )
+        except NothingToReport:
+            skipped.append(label(point))
+    if not summaries:
+        raise NothingToReport(campaign_dir, ["no sweep point has a finished run"])
+    files: list[Path] = [f for _, s, _ in summaries for f in s.files]
+    for name in COMBINED:
+        frames = []
+        for point, _, folder in summaries:
+            path = folder / name
+            if not path.is_file():
+                continue
+            try:
+                frame = pd.read_csv(path)
+            except pd.errors.EmptyDataError:
+                continue
+            for position, key in enumerate(keys):
+                frame.insert(position, key, point.get(key))
+            frames.append(frame)
+        if frames:
+            write_csv(pd.concat(frames, ignore_index=True), results / name)
+            files.append(results / name)
+    if options.get("figures", True) and (results / "bias.csv").is_file():
+        from cgscale.stats import figures as fg
+
+        bias = pd.read_csv(results / "bias.csv")
+        files.append(fg.fig_points_bias(bias, keys, results / "fig_points_bias_vs_scale.png"))
+    per_point = []
+    h_max = []
+    for point, summary, folder in summaries:
+        data = json.loads((folder / "summary.json").read_text(encoding="utf-8"))
+        per_point.append(
+            {
+                "point": point,
+                "directory": str(folder.relative_to(results)),
+                "runs_used": len(summary.used),
+            }
+        )
+        h_max += data.get("h_max") or []
+    top = {
+        "cgscale_version": __version__,
+        "campaign": str(index.get("campaign", campaign_dir.name)),
+        "swept_keys": keys,
+        "points": per_point,
+        "points_without_runs": skipped,
+        "h_max": h_max,
+    }
+    write_text(
+        results / "summary.json", json.dumps(top, indent=2, sort_keys=True, allow_nan=False) + "\n"
+    )
+    files.append(results / "summary.json")
+    first = summaries[0][1]
+    notes = tuple(f"sweep point {s} has no finished run" for s in skipped)
+    from dataclasses import replace
+
+    return replace(
+        first,
+        results_dir=results,
+        used=tuple(u for _, s, _ in summaries for u in s.used),
+        excluded=tuple(e for _, s, _ in summaries for e in s.excluded),
+        files=tuple(files),
+        notes=(*notes, *first.notes),
+    )
