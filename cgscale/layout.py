@@ -11,12 +11,15 @@ DIR/<campaign>/
 
 from __future__ import annotations
 
+import contextlib
+import fcntl
 import json
 import os
 import socket
+from collections.abc import Callable, Iterator
 from datetime import UTC, datetime
 from pathlib import Path
-from typing import Any
+from typing import Any, TextIO
 
 from cgscale import __version__
 
@@ -74,3 +77,49 @@ def run_execution(run_dir: Path) -> dict[str, Any]:
         return {}
     settings = data.get("execution") if isinstance(data, dict) else None
     return settings if isinstance(settings, dict) else {}
+
+
+# ------------------------------------------------------------------ the one lock
+
+
+def open_locked(path: Path, *, blocking: bool) -> TextIO | None:
+    """``path`` opened for appending with an exclusive ``flock`` held on it; None when another
+    process holds it (``blocking=False``). The kernel drops the lock when its holder dies."""
+    handle = Path(path).open("a+", encoding="utf-8")  # noqa: SIM115  (returned, held open)
+    try:
+        fcntl.flock(handle.fileno(), fcntl.LOCK_EX | (0 if blocking else fcntl.LOCK_NB))
+    except BlockingIOError:
+        handle.close()
+        return None
+    return handle
+
+
+def unlock(handle: TextIO) -> None:
+    if not handle.closed:
+        fcntl.flock(handle.fileno(), fcntl.LOCK_UN)
+        handle.close()
+
+
+@contextlib.contextmanager
+def locked(
+    path: Path, *, blocking: bool, busy: Callable[[], Exception] | None = None
+) -> Iterator[TextIO]:
+    """Hold the lock on ``path`` while inside; ``busy()`` is raised if another holds it."""
+    handle = open_locked(path, blocking=blocking)
+    if handle is None:
+        raise (busy or (lambda: BlockingIOError(f"{path} is locked")))()
+    try:
+        yield handle
+    finally:
+        unlock(handle)
+
+
+def is_locked(path: Path) -> bool:
+    """True if a live process holds the lock on ``path`` (without keeping it)."""
+    if not Path(path).exists():
+        return False
+    handle = open_locked(path, blocking=False)
+    if handle is None:
+        return True
+    unlock(handle)
+    return False

@@ -8,7 +8,6 @@ process is simply taken over; the previous owner is reported.
 
 from __future__ import annotations
 
-import fcntl
 import json
 import os
 import socket
@@ -19,6 +18,7 @@ from pathlib import Path
 from typing import Any, TextIO
 
 from cgscale.errors import CgscaleError
+from cgscale.layout import is_locked, open_locked, unlock
 
 LOCK_NAME = ".cgscale-run.lock"
 
@@ -55,8 +55,7 @@ class CampaignLock:
             return
         self.handle.seek(0)
         self.handle.truncate()
-        fcntl.flock(self.handle.fileno(), fcntl.LOCK_UN)
-        self.handle.close()
+        unlock(self.handle)
 
     def __enter__(self) -> CampaignLock:
         return self
@@ -65,9 +64,15 @@ class CampaignLock:
         self.release()
 
 
-def _read_owner(handle: TextIO) -> dict[str, Any] | None:
-    handle.seek(0)
-    text = handle.read().strip()
+def _read_owner(handle: TextIO | None, path: Path | None = None) -> dict[str, Any] | None:
+    if handle is None:
+        try:
+            text = Path(path).read_text(encoding="utf-8").strip() if path else ""
+        except OSError:
+            text = ""
+    else:
+        handle.seek(0)
+        text = handle.read().strip()
     if not text:
         return None
     try:
@@ -81,13 +86,9 @@ def acquire(campaign_dir: Path) -> CampaignLock:
     """Take the campaign's lock or raise :class:`CampaignBusyError`."""
     campaign_dir.mkdir(parents=True, exist_ok=True)
     path = campaign_dir / LOCK_NAME
-    handle = path.open("a+", encoding="utf-8")
-    try:
-        fcntl.flock(handle.fileno(), fcntl.LOCK_EX | fcntl.LOCK_NB)
-    except BlockingIOError:
-        owner = _read_owner(handle) or {}
-        handle.close()
-        raise CampaignBusyError(path, owner) from None
+    handle = open_locked(path, blocking=False)
+    if handle is None:
+        raise CampaignBusyError(path, _read_owner(None, path) or {})
     previous = _read_owner(handle)  # left by a process that died holding it
     handle.seek(0)
     handle.truncate()
@@ -103,14 +104,4 @@ def acquire(campaign_dir: Path) -> CampaignLock:
     return CampaignLock(path=path, handle=handle, previous=previous)
 
 
-def is_locked(path: Path) -> bool:
-    """True if a live process holds an flock on ``path`` (without taking it)."""
-    if not path.exists():
-        return False
-    with path.open("a") as handle:
-        try:
-            fcntl.flock(handle.fileno(), fcntl.LOCK_EX | fcntl.LOCK_NB)
-        except BlockingIOError:
-            return True
-        fcntl.flock(handle.fileno(), fcntl.LOCK_UN)
-    return False
+__all__ = ["LOCK_NAME", "CampaignBusyError", "CampaignLock", "acquire", "is_locked"]

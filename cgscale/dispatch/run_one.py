@@ -17,7 +17,6 @@ the directory against two dispatchers at once.
 from __future__ import annotations
 
 import contextlib
-import fcntl
 import hashlib
 import os
 import shutil
@@ -26,7 +25,6 @@ import socket
 import subprocess
 import threading
 import time
-from collections.abc import Iterator
 from datetime import UTC, datetime
 from pathlib import Path
 from typing import Any
@@ -59,6 +57,7 @@ from cgscale.dispatch.records import (
     read_record,
     write_json_atomic,
 )
+from cgscale.layout import locked
 
 __all__ = [
     "ATTEMPTS",
@@ -143,17 +142,8 @@ def _set_aside_outputs(spec: RunSpec) -> int:
     return previous + 1
 
 
-@contextlib.contextmanager
-def _locked(run_dir: Path) -> Iterator[None]:
-    with (run_dir / LOCK).open("a") as fh:
-        try:
-            fcntl.flock(fh.fileno(), fcntl.LOCK_EX | fcntl.LOCK_NB)
-        except BlockingIOError:
-            raise RunBusyError(run_dir) from None
-        try:
-            yield
-        finally:
-            fcntl.flock(fh.fileno(), fcntl.LOCK_UN)
+def _locked(run_dir: Path) -> contextlib.AbstractContextManager[object]:
+    return locked(run_dir / LOCK, blocking=False, busy=lambda: RunBusyError(run_dir))
 
 
 # ------------------------------------------------------------------ the process

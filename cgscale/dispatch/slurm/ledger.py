@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import contextlib
-import fcntl
 import json
 import re
 from collections.abc import Iterator
@@ -13,6 +12,7 @@ from typing import Any
 from cgscale.dispatch.errors import DispatchError, TaskError
 from cgscale.dispatch.run_one import write_json_atomic
 from cgscale.dispatch.slurm.script import slurm_dir
+from cgscale.layout import locked
 
 JOBS_FILE = "jobs.json"
 LOCK_FILE = ".submit.lock"
@@ -49,12 +49,8 @@ def append_job(campaign_dir: Path, campaign: str, entry: dict[str, Any]) -> None
 
 @contextlib.contextmanager
 def submit_lock(campaign_dir: Path) -> Iterator[None]:
-    with (slurm_dir(campaign_dir) / LOCK_FILE).open("a") as fh:
-        fcntl.flock(fh.fileno(), fcntl.LOCK_EX)
-        try:
-            yield
-        finally:
-            fcntl.flock(fh.fileno(), fcntl.LOCK_UN)
+    with locked(slurm_dir(campaign_dir) / LOCK_FILE, blocking=True):
+        yield
 
 
 def next_number(campaign_dir: Path) -> int:
