@@ -134,3 +134,10 @@ def test_each_point_is_its_own_study(tmp_path: Path) -> None:
         assert (results / point["directory"] / "table3.md").is_file()
     hmax = pd.read_csv(results / "hmax.csv")
     assert hmax.columns[0] == "material.friction" and len(hmax) == 2 * 4  # points x measures
+
+
+def test_sweep_points_count_in_the_run_limit(tmp_path: Path) -> None:
+    path = _campaign(tmp_path, {"material.friction": [0.1 * k for k in range(1, 12)]})
+    with pytest.raises(SpecError, match=r"x 11 sweep point\(s\) = 11 runs"):
+        parse_campaign(path.read_text(), path, max_runs=10)
+    assert len(expand(parse_campaign(path.read_text(), path, max_runs=11))) == 11

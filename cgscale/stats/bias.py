@@ -26,21 +26,14 @@ the residuals per h (``hmax`` figure) show where it does not hold.
 from __future__ import annotations
 
 import math
-import zlib
 from typing import Any
 
 import numpy as np
 import pandas as pd
 from scipy import stats as sps
 
-from cgscale.stats.campaign import (
-    BOOTSTRAP_RESAMPLES,
-    BOOTSTRAP_SEED,
-    CONFIDENCE,
-    Settings,
-    is_reference,
-    reference_means,
-)
+from cgscale.stats.campaign import CONFIDENCE, Settings, is_reference, reference_means
+from cgscale.stats.precision import bootstrap_ci
 
 #: The bootstrap interval of the bias is given from this many samples on.
 BOOTSTRAP_MIN = 10
@@ -83,16 +76,6 @@ def _t(df: float) -> float:
     return float(sps.t.ppf(0.5 + CONFIDENCE / 2.0, df)) if df >= 1 else math.nan
 
 
-def _bootstrap(values: np.ndarray, rule: str, h: float) -> tuple[float, float]:
-    seq = np.random.SeedSequence([BOOTSTRAP_SEED, zlib.crc32(rule.encode()), round(h * 1e6), 7])
-    rng = np.random.default_rng(seq)
-    picks = rng.integers(0, values.size, size=(BOOTSTRAP_RESAMPLES, values.size))
-    boot = values[picks].mean(axis=1)
-    alpha = (1.0 - CONFIDENCE) / 2.0
-    lo, hi = np.quantile(boot, [alpha, 1.0 - alpha])
-    return float(lo), float(hi)
-
-
 def signed_errors(samples: pd.DataFrame, settings: Settings) -> pd.Series:
     """e_i = (G_i - G_th) / G_th per sample (NaN where the rule has no h = 1 samples)."""
     means = reference_means(samples)
@@ -132,7 +115,7 @@ def bias_table(samples: pd.DataFrame, settings: Settings) -> pd.DataFrame:
             se = float(values.std(ddof=1) / math.sqrt(n))
             row.update(bias_se=se, bias_lo=bias - _t(n - 1) * se, bias_hi=bias + _t(n - 1) * se)
             if n >= BOOTSTRAP_MIN:
-                row["bias_boot_lo"], row["bias_boot_hi"] = _bootstrap(values, rule, float(h))
+                row["bias_boot_lo"], row["bias_boot_hi"] = bootstrap_ci(values, rule, float(h), 0)
             ratio = 1.0 + values
             row["ratio_sd"] = float(ratio.std(ddof=1))
             if not is_reference(float(h)) and n1 > 1 and math.isfinite(row["reference_rel_se"]):

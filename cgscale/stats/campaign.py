@@ -264,12 +264,14 @@ def settings_from(
         raise StatsError(where, "the runs declare no measures (the template's measures:)")
     name = measure or next(iter(catalogue))
     if name not in catalogue:
-        raise StatsError("--measure", f"unknown measure {name!r}; valid: {', '.join(catalogue)}")
+        raise StatsError(
+            "measure", f"the runs' template has no measure {name!r}; valid: {', '.join(catalogue)}"
+        )
     mode = str(spec.get("mode") or "coarse_grain")
     chosen = Measure.from_json(name, dict(catalogue[name]), mode)
     if series is not None and chosen.spec is not None and series not in chosen.spec.series:
         raise StatsError(
-            "--series",
+            "series",
             f"measure {name} has no series {series!r}; valid: {', '.join(chosen.spec.series)}",
         )
     return Settings(

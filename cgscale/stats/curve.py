@@ -23,7 +23,6 @@ column of ``samples.csv`` says which one was used.
 
 from __future__ import annotations
 
-import json
 import math
 from dataclasses import dataclass
 from pathlib import Path
@@ -34,7 +33,7 @@ import pandas as pd
 
 from cgscale.deck.expressions import ExpressionError, evaluate
 from cgscale.errors import CgscaleError
-from cgscale.fileio import write_text_atomic
+from cgscale.fileio import read_json_object, write_text_atomic
 from cgscale.parse import read_log
 from cgscale.parse.dump import read_dump_local
 from cgscale.parse.log import BOUNDARY_COLUMN, iter_markers
@@ -198,16 +197,12 @@ def fit_measure(
     )
 
 
-def _read_statepoint(run_dir: Path) -> dict[str, Any]:
+def read_statepoint(run_dir: Path) -> dict[str, Any]:
+    """A run directory's ``statepoint.json`` (a StatsError naming it if missing or bad)."""
     path = run_dir / STATEPOINT_FILE
-    try:
-        record = json.loads(path.read_text(encoding="utf-8"))
-    except FileNotFoundError:
-        raise StatsError(path, "missing: not a rendered run directory") from None
-    except (OSError, ValueError) as exc:
-        raise StatsError(path, f"unreadable JSON ({exc})") from None
-    if not isinstance(record, dict):
-        raise StatsError(path, "expected a JSON object")
+    record = read_json_object(path, StatsError)
+    if record is None:
+        raise StatsError(path, "missing: not a rendered run directory")
     return record
 
 
@@ -217,7 +212,7 @@ def analysis_declarations(run_dir: Path, record: dict[str, Any] | None = None) -
     Written into ``statepoint.json`` at render time; a run rendered before they were is
     analysed with the declarations of the built-in template of the same name.
     """
-    record = record if record is not None else _read_statepoint(run_dir)
+    record = record if record is not None else read_statepoint(run_dir)
     if isinstance(record.get("curve"), dict) and record["curve"]:
         return {k: record.get(k) or {} for k in ("curve", "measures", "thermo", "verify")}
     from cgscale.deck.templates import resolve_template
@@ -261,7 +256,7 @@ def build_curve(run_dir: str | Path) -> pd.DataFrame:
     boundary row) and the dump columns are NaN where there is no dump frame.
     """
     run_dir = Path(run_dir)
-    record = _read_statepoint(run_dir)
+    record = read_statepoint(run_dir)
     decl = analysis_declarations(run_dir, record)["curve"]
     params = dict((record.get("statepoint") or {}).get("parameters") or {})
     start, n_load = _loading_marker(run_dir, dict(decl.get("start") or {}))

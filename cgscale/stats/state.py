@@ -36,6 +36,7 @@ from cgscale.fileio import write_text_atomic
 from cgscale.parse import read_log
 from cgscale.parse.dump import read_dump, read_dump_local
 from cgscale.parse.log import BOUNDARY_COLUMN, iter_markers
+from cgscale.stats.curve import read_statepoint
 from cgscale.stats.errors import StatsError
 
 STATE_FILE = "state.json"
@@ -155,18 +156,6 @@ def coordination(ids: np.ndarray, id1: np.ndarray, id2: np.ndarray) -> tuple[flo
 # ---------------------------------------------------------------- one run
 
 
-def _read_json(path: Path) -> dict[str, Any]:
-    try:
-        data = json.loads(path.read_text(encoding="utf-8"))
-    except FileNotFoundError:
-        raise StatsError(path, "missing: not a rendered run directory") from None
-    except (OSError, ValueError) as exc:
-        raise StatsError(path, f"unreadable JSON ({exc})") from None
-    if not isinstance(data, dict):
-        raise StatsError(path, "expected a JSON object")
-    return data
-
-
 def _markers(run_dir: Path) -> dict[str, dict[str, str]]:
     """The last marker of every event, from the log (or the screen)."""
     found: dict[str, dict[str, str]] = {}
@@ -206,7 +195,7 @@ def _thermo_row(log: pd.DataFrame, step: int) -> pd.Series | None:
 def sample_state(run_dir: str | Path) -> dict[str, Any]:
     """The state of one finished run at its template's state marker (module docstring)."""
     run_dir = Path(run_dir)
-    record = _read_json(run_dir / STATEPOINT_FILE)
+    record = read_statepoint(run_dir)
     decl = record.get("state")
     if not isinstance(decl, dict) or not decl:
         raise StatsError(run_dir / STATEPOINT_FILE, "no state declaration (the template's state:)")
@@ -414,19 +403,7 @@ def state_markdown(table: pd.DataFrame, basis: str) -> str:
             _cell(group, "preparation_share", ".3f"),
         ]
         lines.append(f"| {rule} | {h:g} | {n} | " + " | ".join(cells) + " |")
-    others = sorted(
-        set(table["quantity"])
-        - {
-            "porosity",
-            "porosity_bulk",
-            "porosity_global",
-            "coordination",
-            "coordination_mechanical",
-            "overlap_mean",
-            "overlap_max",
-            "preparation_share",
-        }
-    )
+    others = sorted(set(table["quantity"]) - {*STATE_COLUMNS, "preparation_share"})
     if others:
         lines += ["", "| rule | h | " + " | ".join(others) + " |"]
         lines.append("|---|---|" + "---|" * len(others))
