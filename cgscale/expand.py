@@ -163,10 +163,26 @@ def plan_run(
 def expand(spec: CampaignSpec) -> list[RunPlan]:
     """Every run of the campaign, ordered by rule, scale factor, seed as in the spec."""
     template = template_of(spec)
+    counts = getattr(spec, "_seed_counts", None) or {}
     return [
         plan_run(point_spec, template, rule, h, seed, point)
         for point, point_spec in spec.points()
         for rule in spec.rule
         for h in spec.scale_factors
-        for seed in spec.seeds
+        for seed in seeds_of(spec, counts.get(seed_key(rule, point, h)))
     ]
+
+
+def seed_key(rule: str, point: dict[str, Any], h: float) -> str:
+    """The key of one (rule, sweep point, h) in an adaptive seed plan."""
+    return f"{rule}|{json.dumps(point, sort_keys=True)}|{float(h)!r}"
+
+
+def seeds_of(spec: CampaignSpec, count: int | None) -> list[int]:
+    """The first ``count`` seeds of the campaign's sequence: its own seeds, then the next
+    integers after the largest; every h takes a prefix, so seeds stay shared across h."""
+    own = list(spec.seeds)
+    if count is None or count <= len(own):
+        return own if count is None else own[:count]
+    extra = range(max(own) + 1, max(own) + 1 + count - len(own))
+    return own + list(extra)

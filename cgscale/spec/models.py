@@ -85,6 +85,11 @@ class AnalysisSpec(_Section):
     ]
     tolerance: Annotated[Number, Field(gt=0, lt=1)] = 0.05
     """eps of h_max(eps): the largest |signed bias| of a measure still accepted."""
+    target_halfwidth: Annotated[Number | None, Field(gt=0, lt=1)] = None
+    """Seeds where they are needed: add seeds at each h until the 95 % half-width of the
+    primary measure's mean signed error is at most this (or ``max_seeds`` is reached)."""
+    max_seeds: Annotated[StrictInt | None, Field(ge=1, le=MAX_SEEDS)] = None
+    """The most seeds adaptive seeding gives one h (default 4 x the campaign's seeds)."""
 
 
 def _launcher(value: str) -> str:
@@ -122,6 +127,8 @@ class CampaignSpec(_Section):
     _template: Any = PrivateAttr(default=None)
     _base_dir: Any = PrivateAttr(default=None)
     _points: Any = PrivateAttr(default=None)
+    _seed_counts: Any = PrivateAttr(default=None)
+    """Adaptive seeding's plan: seeds per (rule, point, h) (:mod:`cgscale.dispatch.adaptive`)."""
 
     def points(self) -> list[tuple[dict[str, Any], CampaignSpec]]:
         """``(point, campaign of that point)`` for every sweep point; one ``({}, self)``
