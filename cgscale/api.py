@@ -22,6 +22,7 @@ from typing import Any
 
 import pandas as pd
 
+from cgscale.dispatch.adaptive import adaptive_campaign
 from cgscale.dispatch.local import CampaignResult, Event, LocalCampaign
 from cgscale.errors import PathProblem
 from cgscale.expand import RunPlan
@@ -69,10 +70,26 @@ def run_campaign(
     on_event: Callable[[Event], None] | None = None,
     report: bool = True,
 ) -> CampaignResult:
-    """Render and run every run not done yet (resumable), then rebuild the results."""
-    result = LocalCampaign(
-        spec, Path(out), workers=workers, retries=retries, liggghts=liggghts, on_event=on_event
-    ).run()
+    """Render and run every run not done yet (resumable), then rebuild the results.
+
+    With ``analysis.target_halfwidth`` the campaign adds seeds where they are needed
+    (:mod:`cgscale.dispatch.adaptive`) and returns the last round's result.
+    """
+
+    def runner_for(current: CampaignSpec) -> LocalCampaign:
+        return LocalCampaign(
+            current,
+            Path(out),
+            workers=workers,
+            retries=retries,
+            liggghts=liggghts,
+            on_event=on_event,
+        )
+
+    if spec.analysis.target_halfwidth is not None:
+        result, _ = adaptive_campaign(spec, Path(out), runner_for)
+        return result
+    result = runner_for(spec).run()
     if report and any(r.status == "done" for r in result.results):
         build_report(result.campaign_dir)
     return result

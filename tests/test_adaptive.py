@@ -93,3 +93,38 @@ def test_adaptive_keys_are_validated() -> None:
 
     with pytest.raises(SpecError, match="target_halfwidth"):
         _spec(target=2.0)
+
+
+@pytest.mark.liggghts
+def test_run_campaign_adds_real_seeds_until_max_seeds(tmp_path: Path) -> None:
+    from cgscale import api
+
+    from .conftest import need_liggghts
+
+    need_liggghts()
+    text = TINY.read_text().replace("scale_factors: [1]", "scale_factors: [1, 2]")
+    text = text.replace("seeds: 1", "seeds: 2").replace("campaign: tiny", "campaign: adapt")
+    text = text.replace(
+        "  sample_counts: [5, 10, 20]",
+        "  sample_counts: [5, 10, 20]\n  target_halfwidth: 0.0001\n  max_seeds: 3",
+    )
+    campaign = tmp_path / "adapt.yaml"
+    campaign.write_text(text)
+    result = api.run_campaign(api.load_campaign(campaign), tmp_path)
+    assert result.all_done
+    root = tmp_path / "adapt"
+    index = json.loads((root / "campaign.json").read_text())
+    assert sorted((r["factor"], r["seed"]) for r in index["runs"]) == [
+        (1.0, 0),
+        (1.0, 1),
+        (1.0, 2),
+        (2.0, 0),
+        (2.0, 1),
+        (2.0, 2),
+    ]
+    saved = json.loads((root / "seeds.json").read_text())
+    assert {d["status"] for d in saved["decisions"]} == {"max seeds"}
+    samples = api.load_results(root).samples
+    assert len(samples) == 6
+    again = api.run_campaign(api.load_campaign(campaign), tmp_path)  # resumes: nothing to run
+    assert again.all_done and len(again.results) == 6

@@ -159,3 +159,33 @@ def summary_lines(decisions: list[Decision], target: float) -> list[str]:
             f"(target {target:g}): {d.status}"
         )
     return lines
+
+
+def adaptive_campaign(
+    spec: CampaignSpec, out: Path, runner_for: Callable[[CampaignSpec], Any]
+) -> tuple[Any, list[Decision]]:
+    """Run a campaign with adaptive seeding on this machine: ``runner_for(spec)`` gives a
+    runner (:class:`cgscale.dispatch.local.LocalCampaign`) whose ``run()`` runs what is not
+    done; the report is rebuilt after each round. Returns the last round's result and where
+    every group stopped."""
+    from cgscale.stats.errors import NothingToReport
+    from cgscale.stats.report import build_report
+
+    campaign_dir = Path(out) / spec.campaign
+    keys = list(dict.fromkeys(k for point, _ in spec.points() for k in point))
+    last: dict[str, Any] = {}
+
+    def run_round(current: CampaignSpec) -> bool:
+        result = runner_for(current).run()
+        last["result"] = result
+        return not getattr(result, "interrupted", False)
+
+    def measure_round() -> list[tuple[str, dict[str, Any], float, int, float]]:
+        try:
+            build_report(campaign_dir)
+        except NothingToReport:
+            return []
+        return halfwidths(campaign_dir / "results", keys)
+
+    decisions = run_adaptive(spec, campaign_dir, run_round, measure_round)
+    return last.get("result"), decisions
