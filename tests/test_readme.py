@@ -1,0 +1,60 @@
+"""The README's command examples are the output of the commands (scripts/readme_examples.py)."""
+
+from __future__ import annotations
+
+import importlib.util
+import subprocess
+import sys
+from pathlib import Path
+from types import ModuleType
+
+import pytest
+
+ROOT = Path(__file__).resolve().parents[1]
+SCRIPT = ROOT / "scripts" / "readme_examples.py"
+
+
+def _module() -> ModuleType:
+    spec = importlib.util.spec_from_file_location("readme_examples", SCRIPT)
+    assert spec is not None and spec.loader is not None
+    module = importlib.util.module_from_spec(spec)
+    sys.modules["readme_examples"] = module
+    spec.loader.exec_module(module)
+    return module
+
+
+def test_readme_examples_are_current() -> None:
+    done = subprocess.run(
+        [sys.executable, str(SCRIPT), "--check"], capture_output=True, text=True, check=False
+    )
+    assert done.returncode == 0, done.stdout + done.stderr
+    assert "examples current" in done.stdout
+
+
+def test_check_fails_on_a_stale_example_and_the_rewrite_fixes_it(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch, capsys: pytest.CaptureFixture[str]
+) -> None:
+    module = _module()
+    text = module.README.read_text(encoding="utf-8")
+    stale = text.replace('"n_particles": 805,', '"n_particles": 804,', 1)
+    assert stale != text
+    readme = tmp_path / "README.md"
+    readme.write_text(stale, encoding="utf-8")
+    monkeypatch.setattr(module, "README", readme)
+    assert module.main(["--check"]) == 1
+    assert capsys.readouterr().out.startswith("README.md is stale: 1 lines would change")
+    assert module.main([]) == 0
+    assert readme.read_text(encoding="utf-8") == text
+
+
+def test_abbreviation_and_stray_run_ids() -> None:
+    module = _module()
+    example = module.Example.parse("cgscale x --json | items=1 keys=2 drop=seconds")
+    data = {"a": [1, 2, 3], "b": 0.123456789, "seconds": 3.2, "c": 1}
+    shown = module._format(module._abbreviate(data, example))
+    assert shown == ['{"a": [1, ...], "b": 0.12346, ...}']
+    text = (
+        "<!-- example: cgscale rules -->\n```console\n0123456789abcdef\n```\n"
+        "<!-- /example -->\nold: fedcba9876543210\n"
+    )
+    assert module.stray_run_ids(text, ["0123456789abcdef"]) == ["fedcba9876543210"]
