@@ -128,3 +128,30 @@ def test_run_campaign_adds_real_seeds_until_max_seeds(tmp_path: Path) -> None:
     assert len(samples) == 6
     again = api.run_campaign(api.load_campaign(campaign), tmp_path)  # resumes: nothing to run
     assert again.all_done and len(again.results) == 6
+
+
+@pytest.mark.liggghts
+def test_cli_run_says_where_seeding_stopped_and_status_shows_the_plan(tmp_path: Path) -> None:
+    from typer.testing import CliRunner
+
+    from cgscale.cli import app
+
+    from .conftest import need_liggghts
+
+    need_liggghts()
+    text = TINY.read_text().replace("scale_factors: [1]", "scale_factors: [1, 2]")
+    text = text.replace("seeds: 1", "seeds: 2").replace("campaign: tiny", "campaign: cli")
+    text = text.replace(
+        "  sample_counts: [5, 10, 20]",
+        "  sample_counts: [5, 10, 20]\n  target_halfwidth: 0.0001\n  max_seeds: 3",
+    )
+    campaign = tmp_path / "cli.yaml"
+    campaign.write_text(text)
+    result = CliRunner().invoke(app, ["run", str(campaign), "--out", str(tmp_path), "--quiet"])
+    assert result.exit_code == 0, result.output
+    assert "seeds: exact h = 2: 3 seeds" in result.output and "max seeds" in result.output
+    status = CliRunner().invoke(app, ["status", str(tmp_path / "cli"), "--json"])
+    data = json.loads(status.stdout)
+    assert data["counts"]["done"] == 6 and len(data["seeds"]["decisions"]) == 2
+    plan = CliRunner().invoke(app, ["run", str(campaign), "--out", str(tmp_path), "--dry-run"])
+    assert plan.exit_code == 0 and "6" in plan.output

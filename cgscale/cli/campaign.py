@@ -137,21 +137,51 @@ def run_command(
             raise OptionError("--json", "goes with --dry-run (a run prints its progress)")
         spec = load_spec(campaign, yes)
         if dry_run:
+            if spec.analysis.target_halfwidth is not None:
+                from cgscale.dispatch.adaptive import load_plan
+
+                spec._seed_counts = load_plan(out / spec.campaign)  # the seeds added so far
             _print_plan(spec, out, as_json)
             return
         log_campaign(out / spec.campaign)
         display = CampaignDisplay(stdout, quiet=quiet or not sys.stdout.isatty())
-        runner = LocalCampaign(
-            spec,
-            out,
-            workers=workers,
-            retries=retries,
-            liggghts=executable("--liggghts", liggghts),
-            on_event=display.handle,
-        )
-        with stop_on_signals(runner.stop) as received, display:
-            result = runner.run()
+        binary = executable("--liggghts", liggghts)
+        current: list[LocalCampaign] = []
+        stopped: list[bool] = []
+
+        def runner_for(round_spec: Any) -> LocalCampaign:
+            runner = LocalCampaign(
+                round_spec,
+                out,
+                workers=workers,
+                retries=retries,
+                liggghts=binary,
+                on_event=display.handle,
+            )
+            current[:] = [runner]
+            if stopped:
+                runner.stop()
+            return runner
+
+        def stop() -> None:
+            stopped.append(True)
+            for runner in current:
+                runner.stop()
+
+        decisions: list[Any] = []
+        with stop_on_signals(stop) as received, display:
+            if spec.analysis.target_halfwidth is not None:
+                from cgscale.dispatch.adaptive import adaptive_campaign
+
+                result, decisions = adaptive_campaign(spec, out, runner_for)
+            else:
+                result = runner_for(spec).run()
     display.summary(result)
+    if decisions:
+        from cgscale.dispatch.adaptive import summary_lines
+
+        for line in summary_lines(decisions, spec.analysis.target_halfwidth):
+            typer.echo(f"seeds: {line}")
     if received:
         raise typer.Exit(128 + received[0])
     if any(r.status == "done" for r in result.results):
@@ -264,10 +294,12 @@ def status(
         log_campaign(root)
         statuses = campaign_status(root)
         batch = _slurm_states(root)
+        seeds = _seed_plan(root)
     if as_json:
         print_json(
             {
                 "campaign_dir": str(root),
+                **({"seeds": seeds} if seeds else {}),
                 "counts": counts(statuses),
                 "runs": [
                     {**s.to_json(), **({"slurm": _state_value(batch, s.run_id)} if batch else {})}
@@ -298,6 +330,24 @@ def status(
     stdout.print(table)
     summary = ", ".join(f"{n} {k}" for k, n in counts(statuses).items() if n)
     typer.echo(summary or "no runs")
+    for decision in (seeds or {}).get("decisions", []):
+        point = ", ".join(f"{k} = {v}" for k, v in (decision.get("point") or {}).items())
+        hw = decision.get("halfwidth")
+        typer.echo(
+            f"seeds: {decision['rule']}{f' ({point})' if point else ''} h = {decision['h']:g}: "
+            f"{decision['n']} seeds, half-width {'-' if hw is None else format(hw, '.4f')}: "
+            f"{decision['status']}"
+            + (f", {decision['planned']} planned" if decision["status"] == "more seeds" else "")
+        )
+
+
+def _seed_plan(root: Path) -> dict[str, Any] | None:
+    """Adaptive seeding's plan (``seeds.json``), if the campaign has one."""
+    from cgscale.dispatch.adaptive import SEEDS_FILE
+    from cgscale.fileio import read_json_object
+    from cgscale.stats.errors import StatsError
+
+    return read_json_object(root / SEEDS_FILE, StatsError)
 
 
 def _slurm_states(root: Path) -> dict[str, Any] | None:
