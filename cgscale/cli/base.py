@@ -167,6 +167,16 @@ YesOption = Annotated[
     typer.Option("--yes", "-y", help="Go on past the run-count limit (and other questions)."),
 ]
 
+CampaignArgument = Annotated[Path, typer.Argument(help="Campaign YAML file.")]
+
+OutOption = Annotated[Path, typer.Option("--out", help="Output directory.")]
+
+WorkersOption = Annotated[
+    int | None, typer.Option(help="Concurrent LIGGGHTS runs; default execution.workers.")
+]
+
+JsonOption = Annotated[bool, typer.Option("--json", help="Machine-readable output.")]
+
 
 def print_json(data: Any) -> None:
     sys.stdout.write(json.dumps(data, indent=2, sort_keys=False) + "\n")

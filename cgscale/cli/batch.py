@@ -15,7 +15,9 @@ import typer
 from rich.markup import escape
 
 from cgscale.cli.base import (
+    CampaignArgument,
     LiggghtsOption,
+    OutOption,
     YesOption,
     at_least,
     command,
@@ -31,8 +33,8 @@ from cgscale.cli.base import (
 
 @command("submit", example="cgscale submit campaigns/smoke.yaml --out runs --throttle 2 --dry-run")
 def submit_command(
-    campaign: Annotated[Path, typer.Argument(help="Campaign YAML file.")],
-    out: Annotated[Path, typer.Option("--out", help="Output directory.")] = Path("runs"),
+    campaign: CampaignArgument,
+    out: OutOption = Path("runs"),
     partition: Annotated[
         str | None, typer.Option(help="Slurm partition; default: the cluster's default.")
     ] = None,

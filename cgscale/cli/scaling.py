@@ -9,6 +9,7 @@ from rich.table import Table
 from rich.text import Text
 
 from cgscale.cli.base import (
+    JsonOption,
     command,
     print_json,
     reporting,
@@ -19,7 +20,7 @@ from cgscale.errors import UnitError
 
 @command("rules", example="cgscale rules --json")
 def rules(
-    as_json: Annotated[bool, typer.Option("--json", help="Machine-readable output.")] = False,
+    as_json: JsonOption = False,
 ) -> None:
     """List the scaling rules with their base factors, overrides and citations."""
     from cgscale.scaling.rules import all_rules
@@ -73,7 +74,7 @@ def scale(
     unit: Annotated[
         str | None, typer.Option("--unit", help="Print only the factor of this unit's dimension.")
     ] = None,
-    as_json: Annotated[bool, typer.Option("--json", help="Machine-readable output.")] = False,
+    as_json: JsonOption = False,
 ) -> None:
     """Print the scale factor of every named quantity (or of one unit) under a rule."""
     import math

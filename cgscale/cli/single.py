@@ -11,6 +11,7 @@ import typer
 from rich.markup import escape
 
 from cgscale.cli.base import (
+    JsonOption,
     OptionError,
     at_least,
     command,
@@ -104,7 +105,7 @@ def pack(
     ] = "coarse_grain",
     distribution: Annotated[str, typer.Option(help="gaussian or uniform.")] = "gaussian",
     force: Annotated[bool, typer.Option("--force", help="Overwrite an existing file.")] = False,
-    as_json: Annotated[bool, typer.Option("--json", help="Machine-readable output.")] = False,
+    as_json: JsonOption = False,
 ) -> None:
     """Generate a loose, non-overlapping disk packing (radii grown to target in LIGGGHTS)."""
     import math

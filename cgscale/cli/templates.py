@@ -13,7 +13,7 @@ import typer
 from rich.table import Table
 from rich.text import Text
 
-from cgscale.cli.base import CONTEXT, app, command, print_json, reporting, stdout
+from cgscale.cli.base import CONTEXT, JsonOption, app, command, print_json, reporting, stdout
 
 templates_app = typer.Typer(
     name="templates",
@@ -52,7 +52,7 @@ def _listing() -> list[dict[str, Any]]:
 @templates_app.callback()
 def templates_list(
     ctx: typer.Context,
-    as_json: Annotated[bool, typer.Option("--json", help="Machine-readable output.")] = False,
+    as_json: JsonOption = False,
 ) -> None:
     """List every template found by name, with where it was found."""
     if ctx.invoked_subcommand is not None:
@@ -75,7 +75,7 @@ def templates_list(
 @command("show", example="cgscale templates show ./my_templates/drum --json", on=templates_app)
 def templates_show(
     name: Annotated[str, typer.Argument(help="A template name, or a template folder's path.")],
-    as_json: Annotated[bool, typer.Option("--json", help="Machine-readable output.")] = False,
+    as_json: JsonOption = False,
 ) -> None:
     """Print a template's campaign keys, deck parameters, steps and measures.
 

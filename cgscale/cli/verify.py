@@ -19,8 +19,11 @@ from rich.markup import escape
 from rich.table import Table
 
 from cgscale.cli.base import (
+    CampaignArgument,
+    JsonOption,
     LiggghtsOption,
     OptionError,
+    WorkersOption,
     YesOption,
     at_least,
     command,
@@ -51,7 +54,7 @@ def _fixed(value: float | None) -> str:
 
 @command("verify", example="cgscale verify campaigns/verify.yaml --out runs --factors 2")
 def verify(
-    campaign: Annotated[Path, typer.Argument(help="Campaign YAML file.")],
+    campaign: CampaignArgument,
     out: Annotated[
         Path, typer.Option("--out", help="Output directory; runs go to OUT/<campaign>-verify/.")
     ] = Path("runs"),
@@ -66,9 +69,7 @@ def verify(
         float,
         typer.Option(help="T: allowed |mean r - 1| of the gradient ratio (plus 2 SE)."),
     ] = 0.1,
-    workers: Annotated[
-        int | None, typer.Option(help="Concurrent LIGGGHTS runs; default execution.workers.")
-    ] = None,
+    workers: WorkersOption = None,
     horizon: Annotated[
         int | None,
         typer.Option(
@@ -76,7 +77,7 @@ def verify(
             "step of the h = 1 run; default cgscale.verify.HORIZON_STEPS (2500)."
         ),
     ] = None,
-    as_json: Annotated[bool, typer.Option("--json", help="Machine-readable output.")] = False,
+    as_json: JsonOption = False,
     liggghts: LiggghtsOption = "liggghts",
     yes: YesOption = False,
 ) -> None:

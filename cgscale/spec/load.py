@@ -201,23 +201,19 @@ def _check_size(
     seeds = raw.get("seeds")
     n_seeds = seeds if isinstance(seeds, int) and not isinstance(seeds, bool) else None
     n_seeds = _length(seeds) if n_seeds is None else n_seeds
-    if n_seeds is not None and n_seeds > MAX_SEEDS:
-        raise _error(
-            path,
-            ("seeds",),
-            f"{n_seeds:,} seeds: at most {MAX_SEEDS:,} per campaign",
-            lines,
-            confirmable=False,
-        )
     n_factors = _length(raw.get("scale_factors"))
-    if n_factors is not None and n_factors > MAX_SCALE_FACTORS:
-        raise _error(
-            path,
-            ("scale_factors",),
-            f"{n_factors:,} scale factors: at most {MAX_SCALE_FACTORS:,} per campaign",
-            lines,
-            confirmable=False,
-        )
+    for key, count, most, what in (
+        ("seeds", n_seeds, MAX_SEEDS, "seeds"),
+        ("scale_factors", n_factors, MAX_SCALE_FACTORS, "scale factors"),
+    ):
+        if count is not None and count > most:
+            raise _error(
+                path,
+                (key,),
+                f"{count:,} {what}: at most {most:,} per campaign",
+                lines,
+                confirmable=False,
+            )
     n_rules = _length(raw.get("rule"))
     if max_runs is None or not (n_seeds and n_factors and n_rules):
         return

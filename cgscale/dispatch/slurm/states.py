@@ -124,16 +124,28 @@ def tail(text: str, lines: int = 3) -> str:
     return " | ".join(kept[-lines:])
 
 
+def _call(argv: Sequence[str]) -> subprocess.CompletedProcess[str]:
+    return subprocess.run(
+        list(argv),
+        capture_output=True,
+        text=True,
+        stdin=subprocess.DEVNULL,
+        timeout=COMMAND_TIMEOUT_S,
+        check=False,
+    )
+
+
+def ask_command(argv: Sequence[str]) -> subprocess.CompletedProcess[str] | None:
+    """An optional question to Slurm: ``None`` if the command is missing or does not answer."""
+    try:
+        return _call(argv)
+    except (FileNotFoundError, subprocess.TimeoutExpired):
+        return None
+
+
 def run_command(argv: Sequence[str], hint: str) -> subprocess.CompletedProcess[str]:
     try:
-        return subprocess.run(
-            list(argv),
-            capture_output=True,
-            text=True,
-            stdin=subprocess.DEVNULL,
-            timeout=COMMAND_TIMEOUT_S,
-            check=False,
-        )
+        return _call(argv)
     except FileNotFoundError:
         raise ExecutableError(
             argv[0],
@@ -209,16 +221,8 @@ def sacct_states(job_ids: Sequence[str]) -> dict[tuple[str, int | None], JobStat
     states: dict[tuple[str, int | None], JobState] = {}
     for chunk in _chunks(sorted(set(job_ids))):
         argv = ["sacct", "-n", "-X", "-P", "-o", "JobID,State", "-j", ",".join(chunk)]
-        try:
-            proc = subprocess.run(
-                argv,
-                capture_output=True,
-                text=True,
-                stdin=subprocess.DEVNULL,
-                timeout=COMMAND_TIMEOUT_S,
-                check=False,
-            )
-        except (FileNotFoundError, subprocess.TimeoutExpired):
+        proc = ask_command(argv)
+        if proc is None:
             return None  # accounting is optional: squeue and the records still decide
         if proc.returncode != 0:
             return None  # "Slurm accounting storage is disabled", or no slurmdbd

@@ -5,7 +5,6 @@ from __future__ import annotations
 import json
 import re
 import shlex
-import subprocess
 from collections.abc import Iterable, Sequence
 from dataclasses import dataclass, field
 from datetime import UTC, datetime
@@ -32,8 +31,8 @@ from cgscale.dispatch.slurm.script import (
 )
 from cgscale.dispatch.slurm.states import (
     ACTIVE_STATES,
-    COMMAND_TIMEOUT_S,
     JobState,
+    ask_command,
     run_command,
     slurm_states,
     tail,
@@ -87,16 +86,8 @@ def parse_job_id(text: str) -> tuple[str, str | None]:
 
 def max_array_size() -> int | None:
     """``MaxArraySize`` from ``scontrol show config``, or ``None`` if it cannot be asked."""
-    try:
-        proc = subprocess.run(
-            ["scontrol", "show", "config"],
-            capture_output=True,
-            text=True,
-            stdin=subprocess.DEVNULL,
-            timeout=COMMAND_TIMEOUT_S,
-            check=False,
-        )
-    except (FileNotFoundError, subprocess.TimeoutExpired):
+    proc = ask_command(["scontrol", "show", "config"])
+    if proc is None:
         return None
     match = re.search(r"^MaxArraySize\s*=\s*(\d+)", proc.stdout, re.MULTILINE)
     return int(match.group(1)) if proc.returncode == 0 and match else None
