@@ -22,11 +22,47 @@ from pathlib import Path
 from typing import Any, TextIO
 
 from cgscale import __version__
+from cgscale.fileio import read_json_object, write_text_atomic
 
 CAMPAIGN_INDEX = "campaign.json"
 CAMPAIGN_LOG = "cgscale.log"
 RUNS_DIR = "runs"
 STATEPOINT = "statepoint.json"
+#: a run's records, each a JSON object: finished, failed, stopped
+RECORDS = ("DONE.json", "FAILED.json", "INTERRUPTED.json")
+
+
+def run_path(campaign_dir: Path, run_id: str) -> Path:
+    """``campaign_dir/runs/<run_id>``."""
+    return Path(campaign_dir) / RUNS_DIR / run_id
+
+
+def write_index(campaign_dir: Path, index: dict[str, Any]) -> None:
+    """Write ``campaign.json`` (two-space JSON, a final newline) atomically."""
+    write_text_atomic(Path(campaign_dir) / CAMPAIGN_INDEX, json.dumps(index, indent=2) + "\n")
+
+
+def write_statepoint(run_dir: Path, record: dict[str, Any]) -> None:
+    """Write a run's ``statepoint.json`` (two-space JSON, a final newline) atomically."""
+    write_text_atomic(Path(run_dir) / STATEPOINT, json.dumps(record, indent=2) + "\n")
+
+
+def load_index_object(campaign_dir: Path, error: type[Exception]) -> dict[str, Any] | None:
+    """``campaign.json``, None if absent; unreadable or not an object: ``error(path, problem)``."""
+    return read_json_object(Path(campaign_dir) / CAMPAIGN_INDEX, error)
+
+
+def load_statepoint(run_dir: Path, error: type[Exception]) -> dict[str, Any] | None:
+    """A run's ``statepoint.json``, None if absent; unreadable: ``error(path, problem)``."""
+    return read_json_object(Path(run_dir) / STATEPOINT, error)
+
+
+def load_record(run_dir: Path, name: str, error: type[Exception]) -> dict[str, Any] | None:
+    """A run's record ``name`` (one of :data:`RECORDS`), None if absent; unreadable:
+    ``error(path, problem)``."""
+    if name not in RECORDS:
+        raise ValueError(f"{name!r} is not a run record (one of {', '.join(RECORDS)})")
+    return read_json_object(Path(run_dir) / name, error)
 
 
 def append_log(campaign_dir: Path, command: str, arguments: dict[str, Any], outcome: str) -> None:

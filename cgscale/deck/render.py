@@ -15,7 +15,6 @@ A run directory holding a ``DONE.json`` is never written to again.
 
 from __future__ import annotations
 
-import json
 import math
 from dataclasses import dataclass
 from pathlib import Path
@@ -35,6 +34,7 @@ from cgscale.deck.templates import Template
 from cgscale.errors import TemplateError
 from cgscale.expand import RunPlan, expand, template_of
 from cgscale.fileio import write_text_atomic
+from cgscale.layout import RUNS_DIR, run_path, write_index, write_statepoint
 from cgscale.packing import Packing, generate_packing, packing_summary
 from cgscale.scaling.engine import Mode
 from cgscale.scaling.rules import get_rule
@@ -247,7 +247,7 @@ def render_run(spec: CampaignSpec, plan: RunPlan, run_dir: Path) -> Rendered:
     for name, text in files.items():
         write_atomic(run_dir / name, text)
     record = statepoint_record(spec, plan, template, packing, list(files))
-    write_atomic(run_dir / "statepoint.json", json.dumps(record, indent=2) + "\n")
+    write_statepoint(run_dir, record)
     return Rendered(plan, run_dir, written=True)
 
 
@@ -258,13 +258,13 @@ def campaign_dir(out: Path, spec: CampaignSpec) -> Path:
 def render_campaign(spec: CampaignSpec, out: Path) -> list[Rendered]:
     """Render every run of the campaign under ``out/<campaign>/runs/``."""
     root = campaign_dir(out, spec)
-    (root / "runs").mkdir(parents=True, exist_ok=True)
-    rendered = [render_run(spec, plan, root / "runs" / plan.run_id) for plan in expand(spec)]
+    (root / RUNS_DIR).mkdir(parents=True, exist_ok=True)
+    rendered = [render_run(spec, plan, run_path(root, plan.run_id)) for plan in expand(spec)]
     index = {
         "campaign": spec.campaign,
         "cgscale_version": __version__,
         "spec": spec.model_dump(mode="json"),
         "runs": [r.plan.to_json() for r in rendered],
     }
-    write_atomic(root / "campaign.json", json.dumps(index, indent=2) + "\n")
+    write_index(root, index)
     return rendered

@@ -43,10 +43,16 @@ import numpy as np
 import pandas as pd
 
 from cgscale.errors import CgscaleError
-from cgscale.fileio import read_json_object
+from cgscale.layout import (
+    CAMPAIGN_INDEX,
+    RUNS_DIR,
+    load_index_object,
+    load_record,
+    load_statepoint,
+    run_path,
+)
 from cgscale.scaling.rules import get_rule
 from cgscale.stats.curve import (
-    STATEPOINT_FILE,
     MeasureSpec,
     build_curve,
     fit_measure,
@@ -55,7 +61,7 @@ from cgscale.stats.curve import (
 from cgscale.stats.errors import StatsError
 from cgscale.stats.state import STATE_COLUMNS, sample_state, write_state
 
-CAMPAIGN_FILE = "campaign.json"
+CAMPAIGN_FILE = CAMPAIGN_INDEX
 BOOTSTRAP_RESAMPLES = 10_000
 BOOTSTRAP_SEED = 20_240_613
 CONFIDENCE = 0.95
@@ -214,13 +220,9 @@ def is_reference(h: float) -> bool:
     return math.isclose(h, 1.0, rel_tol=0.0, abs_tol=1e-12)
 
 
-def _read_json(path: Path) -> dict[str, Any] | None:
-    return read_json_object(path, StatsError)
-
-
 def load_index(campaign_dir: Path) -> dict[str, Any]:
     """``campaign.json`` of a rendered campaign directory."""
-    index = _read_json(campaign_dir / CAMPAIGN_FILE)
+    index = load_index_object(campaign_dir, StatsError)
     if index is None:
         raise StatsError(
             campaign_dir,
@@ -287,7 +289,7 @@ def settings_from(
 
 def discover_runs(campaign_dir: Path, index: dict[str, Any]) -> tuple[list[RunEntry], list[str]]:
     """Every planned run with its status, and the run directories not in ``campaign.json``."""
-    runs_dir = campaign_dir / "runs"
+    runs_dir = campaign_dir / RUNS_DIR
     entries: list[RunEntry] = []
     planned: set[str] = set()
     for plan in index["runs"]:
@@ -303,9 +305,9 @@ def discover_runs(campaign_dir: Path, index: dict[str, Any]) -> tuple[list[RunEn
         if not run_dir.is_dir():
             entries.append(RunEntry(**base, status="missing", reason="no run directory"))
             continue
-        statepoint = _read_json(run_dir / STATEPOINT_FILE) or {}
+        statepoint = load_statepoint(run_dir, StatsError) or {}
         n_particles = statepoint.get("n_particles")
-        done = _read_json(run_dir / "DONE.json")
+        done = load_record(run_dir, "DONE.json", StatsError)
         if done is not None:
             wall = done.get("wall_s")
             steps = done.get("steps")
@@ -320,7 +322,7 @@ def discover_runs(campaign_dir: Path, index: dict[str, Any]) -> tuple[list[RunEn
             )
             continue
         for name, status in (("FAILED.json", "failed"), ("INTERRUPTED.json", "interrupted")):
-            record = _read_json(run_dir / name)
+            record = load_record(run_dir, name, StatsError)
             if record is not None:
                 reason = " ".join(str(record.get("reason") or status).split())
                 entries.append(RunEntry(**base, status=status, reason=reason))
@@ -357,7 +359,7 @@ def analyse_runs(
         if entry.status != "done":
             out.append(entry)
             continue
-        run_dir = campaign_dir / "runs" / entry.run_id
+        run_dir = run_path(campaign_dir, entry.run_id)
         try:
             curve = curves_cache.get(entry.run_id) if curves_cache is not None else None
             if curve is None:
