@@ -197,3 +197,39 @@ def test_global_basis_reports_the_wall_to_wall_porosity(tmp_path: Path) -> None:
     assert result.exit_code == 0, result.output
     samples = pd.read_csv(tmp_path / "basis" / "results" / "samples.csv")
     assert (samples["porosity"] == samples["porosity_global"]).all()
+
+
+@pytest.mark.liggghts
+def test_a_lower_preparation_friction_makes_denser_samples(tmp_path: Path) -> None:
+    """preparation.friction: growth and consolidation at mu_prep, mu restored (and the sample
+    consolidated again) before loading; the same packings come out denser at mu_prep < mu."""
+    need_liggghts()
+    porosity = {}
+    for name, prep in (("base", {}), ("low", {"friction": 0.1})):
+        raw = yaml.safe_load(TINY.read_text())
+        raw.update(campaign=name, seeds=2)
+        if prep:
+            raw["preparation"] = prep
+        campaign = tmp_path / f"{name}.yaml"
+        campaign.write_text(yaml.safe_dump(raw))
+        result = CliRunner().invoke(app, ["run", str(campaign), "--out", str(tmp_path)])
+        assert result.exit_code == 0, result.output
+        samples = pd.read_csv(tmp_path / name / "results" / "samples.csv")
+        porosity[name] = samples.sort_values("seed")["porosity_bulk"].to_numpy()
+        for run_id in samples["run_id"]:
+            run_dir = tmp_path / name / "runs" / run_id
+            events = {m.event for m in iter_markers(run_dir / "log.liggghts")}
+            assert ("friction_restored" in events) == bool(prep)
+            deck = (run_dir / "in.biaxial2d").read_text()
+            assert ("variable mu_prep         index 0.1\n" in deck) == bool(prep)
+    assert (porosity["low"] < porosity["base"] - 0.01).all(), porosity
+
+
+def test_a_stiff_material_renders_hard_particles(tmp_path: Path) -> None:
+    from cgscale.deck.render import render_campaign
+    from cgscale.spec.load import parse_campaign
+
+    for modulus, expected in (("100 MPa", False), ("2 GPa", True)):
+        text = TINY.read_text().replace("youngs_modulus: 100 MPa", f"youngs_modulus: {modulus}")
+        (run,) = render_campaign(parse_campaign(text, TINY), tmp_path / modulus.replace(" ", ""))
+        assert ("hard_particles  yes" in (run.run_dir / "in.biaxial2d").read_text()) == expected

@@ -106,6 +106,22 @@ keys:
           kinetic energy of the load-bearing particles (>= 2 contacts) over the kinetic
           energy they would have moving at the loading velocity; 0.01 means an rms velocity
           below a tenth of it
+  preparation:
+    help: how the sample is brought to the state it is tested in (growth and consolidation)
+    keys:
+      friction:
+        unit: "1"
+        ge: 0
+        default: null
+        help: >-
+          particle friction during growth and consolidation, restored to material.friction
+          (and the sample consolidated again) before loading; lower makes denser samples;
+          default material.friction (nothing restored)
+      servo_speed_factor:
+        unit: "1"
+        gt: 0
+        default: 1.0
+        help: the stress-controlled boundaries' speed limit during preparation, over the test's
   output:
     help: output intervals, in axial strain during loading (the same time interval before)
     keys:
@@ -212,6 +228,12 @@ parameters:
   servo_velocity:     {quantity: velocity, level: system,
                        from: "loading.confining_stress / sqrt(material.density * contact_modulus(material, sample))",
                        doc: "speed limit of the stress-controlled walls, sigma_c / sqrt(rho E)"}
+  preparation_friction: {quantity: friction, level: particle,
+                       from: "preparation.friction if preparation.friction is not None else material.friction",
+                       doc: "particle friction of growth and consolidation (restored before loading)"}
+  preparation_servo_velocity: {quantity: velocity, level: system,
+                       from: "preparation.servo_speed_factor * loading.confining_stress / sqrt(material.density * contact_modulus(material, sample))",
+                       doc: "speed limit of the stress-controlled boundaries during preparation"}
   servo_gain:         {unit: "1", level: system, from: 5,
                        doc: "proportional gain kp of the stress-controlled walls"}
   loading_gain:       {unit: "1", level: system, from: 10,
@@ -240,9 +262,9 @@ parameters:
 
 # Requirements on one run's scaled parameters, checked before it is rendered.
 render_checks:
-  - require: servo_velocity < neighbor_skin / (2.0 * timestep)
+  - require: max(servo_velocity, preparation_servo_velocity) < neighbor_skin / (2.0 * timestep)
     message: >-
-      servo velocity {servo_velocity:.3g} m/s must stay below skin / (2 dt) =
+      servo velocity {max(servo_velocity, preparation_servo_velocity):.3g} m/s must stay below skin / (2 dt) =
       {neighbor_skin / (2.0 * timestep):.3g} m/s (LIGGGHTS refuses it); lower the confining
       stress or the time step
 
