@@ -32,7 +32,7 @@ import hashlib
 import importlib.util
 import os
 import sys
-from collections.abc import Callable, Mapping
+from collections.abc import Callable
 from dataclasses import dataclass, field
 from functools import lru_cache
 from importlib import resources
@@ -816,13 +816,3 @@ def describe(template: Template) -> dict[str, Any]:
         "measures": {name: m.to_json() for name, m in template.measures.items()},
         "outputs": list(template.outputs),
     }
-
-
-def as_mapping(obj: Any) -> Mapping[str, Any]:
-    """A pydantic model (or mapping) as a mapping of its fields, for expression scopes."""
-    if isinstance(obj, Mapping):
-        return obj
-    fields = getattr(type(obj), "model_fields", None)
-    if fields is None:
-        raise TypeError(f"not a model: {type(obj).__name__}")
-    return {name: getattr(obj, name) for name in fields}

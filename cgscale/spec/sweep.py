@@ -21,8 +21,6 @@ import copy
 import itertools
 from typing import Any
 
-from cgscale.errors import SpecError
-
 #: Keys that define the run matrix or the campaign itself, not its physics.
 NOT_SWEPT = frozenset(
     {"campaign", "template", "mode", "rule", "scale_factors", "seeds", "campaign_seed", "sweep"}
@@ -116,12 +114,3 @@ def label(point: dict[str, Any]) -> str:
         return "all"
     text = ",".join(f"{k}={v}" for k, v in point.items())
     return "".join(c if c.isalnum() or c in ".=,-_" else "_" for c in text)
-
-
-def error_at(
-    path: object, loc: tuple[str | int, ...], problem: str, form_is_list: bool
-) -> SpecError:
-    """The one-line error of a sweep problem: ``file: sweep.key: problem``."""
-    key = "sweep" + "".join(f"[{p}]" if isinstance(p, int) else f".{p}" for p in loc)
-    del form_is_list
-    return SpecError(str(path), key, problem)

@@ -50,10 +50,6 @@ def _save_png_svg(fig: Figure, path: Path) -> Path:
     return path
 
 
-def _unit_label(unit: str) -> str:
-    return f"[{unit}]" if unit and unit != "1" else "[-]"
-
-
 def fig_bias_vs_scale(bias: pd.DataFrame, settings: Settings, path: Path) -> Path:
     """Signed bias (mean of (G_i - G_th) / G_th) against h with its 95 % t-interval (and the
     interval including the uncertainty of the h = 1 reference), a line per rule; zero line."""
