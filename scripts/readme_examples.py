@@ -170,20 +170,31 @@ def _block(example: Example, cwd: Path) -> str:
 
 
 def generate(text: str) -> tuple[str, list[str]]:
-    """The README with every owned example regenerated, and the run ids they show."""
+    """The README with every owned example regenerated, and the run ids they show.
+
+    A run id quoted outside the examples (an illustrative one) that an example showed at the
+    same place before is replaced by the id the example shows now.
+    """
     with tempfile.TemporaryDirectory(prefix="cgscale-readme-") as tmp:
         cwd = Path(tmp)
         shutil.copytree(ROOT / "campaigns", cwd / "campaigns")
-        pieces: list[str] = []
-        shown: list[str] = []
+        prose: list[str] = []
+        blocks: list[str] = []
+        renamed: dict[str, str] = {}
         end = 0
         for match in BLOCK.finditer(text):
             block = _block(Example.parse(match["spec"]), cwd)
-            shown.extend(RUN_ID.findall(block))
-            pieces += [text[end : match.start("body")], block]
+            before, after = RUN_ID.findall(match["body"]), RUN_ID.findall(block)
+            if len(before) == len(after):
+                renamed.update(zip(before, after, strict=True))
+            prose.append(text[end : match.start("body")])
+            blocks.append(block)
             end = match.start("close")
-        pieces.append(text[end:])
-    return "".join(pieces), shown
+        prose.append(text[end:])
+    shown = [i for block in blocks for i in RUN_ID.findall(block)]
+    pieces = [RUN_ID.sub(lambda m: renamed.get(m[0], m[0]), piece) for piece in prose]
+    out = "".join(p + b for p, b in zip(pieces, [*blocks, ""], strict=True))
+    return out, shown
 
 
 def stray_run_ids(text: str, shown: list[str]) -> list[str]:

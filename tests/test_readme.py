@@ -37,12 +37,16 @@ def test_check_fails_on_a_stale_example_and_the_rewrite_fixes_it(
     module = _module()
     text = module.README.read_text(encoding="utf-8")
     stale = text.replace('"n_particles": 805,', '"n_particles": 804,', 1)
+    # an old run id, in the examples and in the illustrative blocks, is replaced everywhere
+    first_id = module.RUN_ID.search(text)[0]
+    assert text.count(first_id) >= 4
+    stale = stale.replace(first_id, "0123456789abcdef")
     assert stale != text
     readme = tmp_path / "README.md"
     readme.write_text(stale, encoding="utf-8")
     monkeypatch.setattr(module, "README", readme)
     assert module.main(["--check"]) == 1
-    assert capsys.readouterr().out.startswith("README.md is stale: 1 lines would change")
+    assert capsys.readouterr().out.startswith("README.md is stale: ")
     assert module.main([]) == 0
     assert readme.read_text(encoding="utf-8") == text
 
