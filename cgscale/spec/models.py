@@ -31,7 +31,8 @@ from cgscale.scaling.engine import Mode
 from cgscale.units import parse_quantity
 
 if TYPE_CHECKING:
-    from cgscale.deck.templates import KeyDecl, SectionDecl, Template
+    from cgscale.deck.schema import KeyDecl, SectionDecl
+    from cgscale.deck.templates import Template
 
 
 def _quantity_parser(unit: str):
@@ -167,7 +168,7 @@ def _leaf_annotation(key: KeyDecl) -> tuple[Any, Any]:
 
 
 def _section_model(section: SectionDecl, prefix: str) -> type[BaseModel]:
-    from cgscale.deck.templates import SectionDecl as Section
+    from cgscale.deck.schema import SectionDecl as Section
 
     fields: dict[str, Any] = {}
     for name, entry in section.keys.items():

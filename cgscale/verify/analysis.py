@@ -9,7 +9,7 @@ from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
 
-from cgscale.deck.templates import MeasureDecl
+from cgscale.deck.schema import MeasureDecl
 from cgscale.errors import CgscaleError
 from cgscale.expand import template_of
 from cgscale.parse import read_log
