@@ -14,19 +14,9 @@ from typing import Any
 
 
 def write_text_atomic(path: Path, text: str, *, mode: int = 0o644, sync_dir: bool = False) -> None:
-    """Write ``text`` to ``path`` atomically; ``sync_dir`` also fsyncs the directory entry."""
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
-    try:
-        with os.fdopen(fd, "w", encoding="utf-8", newline="") as handle:
-            handle.write(text)
-            handle.flush()
-            os.fsync(handle.fileno())
-        os.chmod(tmp, mode)
-        os.replace(tmp, path)
-    except BaseException:
-        Path(tmp).unlink(missing_ok=True)
-        raise
+    """Write ``text`` (UTF-8, line ends as given) to ``path`` atomically; ``sync_dir`` also
+    fsyncs the directory entry."""
+    write_bytes_atomic(path, text.encode("utf-8"), mode=mode)
     if sync_dir:
         dir_fd = os.open(path.parent, os.O_RDONLY)
         try:
@@ -36,7 +26,7 @@ def write_text_atomic(path: Path, text: str, *, mode: int = 0o644, sync_dir: boo
 
 
 def write_bytes_atomic(path: Path, data: bytes, *, mode: int = 0o644) -> None:
-    """Write ``data`` to ``path`` atomically."""
+    """Write ``data`` to ``path`` atomically: a temporary file beside it, fsync, rename."""
     path.parent.mkdir(parents=True, exist_ok=True)
     fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
     try:

@@ -27,6 +27,19 @@ def _spec(target: float, max_seeds: int | None = None, seeds: int = 3):
     return parse_campaign(text, TINY)
 
 
+def _tiny_adaptive(tmp_path: Path, name: str) -> Path:
+    """The tiny campaign at h = 1, 2 with 2 seeds, a target it cannot meet, max 3 seeds."""
+    text = TINY.read_text().replace("scale_factors: [1]", "scale_factors: [1, 2]")
+    text = text.replace("seeds: 1", "seeds: 2").replace("campaign: tiny", f"campaign: {name}")
+    text = text.replace(
+        "  sample_counts: [5, 10, 20]",
+        "  sample_counts: [5, 10, 20]\n  target_halfwidth: 0.0001\n  max_seeds: 3",
+    )
+    campaign = tmp_path / f"{name}.yaml"
+    campaign.write_text(text)
+    return campaign
+
+
 def test_next_counts_follows_the_square_root_law() -> None:
     rows = [("exact", {}, 1.0, 4, 0.004), ("exact", {}, 2.0, 4, 0.02), ("exact", {}, 4.0, 8, 0.1)]
     plan, decisions = next_counts(rows, {}, target=0.01, max_seeds=40)
@@ -102,14 +115,7 @@ def test_run_campaign_adds_real_seeds_until_max_seeds(tmp_path: Path) -> None:
     from .conftest import need_liggghts
 
     need_liggghts()
-    text = TINY.read_text().replace("scale_factors: [1]", "scale_factors: [1, 2]")
-    text = text.replace("seeds: 1", "seeds: 2").replace("campaign: tiny", "campaign: adapt")
-    text = text.replace(
-        "  sample_counts: [5, 10, 20]",
-        "  sample_counts: [5, 10, 20]\n  target_halfwidth: 0.0001\n  max_seeds: 3",
-    )
-    campaign = tmp_path / "adapt.yaml"
-    campaign.write_text(text)
+    campaign = _tiny_adaptive(tmp_path, "adapt")
     result = api.run_campaign(api.load_campaign(campaign), tmp_path)
     assert result.all_done
     root = tmp_path / "adapt"
@@ -139,14 +145,7 @@ def test_cli_run_says_where_seeding_stopped_and_status_shows_the_plan(tmp_path: 
     from .conftest import need_liggghts
 
     need_liggghts()
-    text = TINY.read_text().replace("scale_factors: [1]", "scale_factors: [1, 2]")
-    text = text.replace("seeds: 1", "seeds: 2").replace("campaign: tiny", "campaign: cli")
-    text = text.replace(
-        "  sample_counts: [5, 10, 20]",
-        "  sample_counts: [5, 10, 20]\n  target_halfwidth: 0.0001\n  max_seeds: 3",
-    )
-    campaign = tmp_path / "cli.yaml"
-    campaign.write_text(text)
+    campaign = _tiny_adaptive(tmp_path, "cli")
     result = CliRunner().invoke(app, ["run", str(campaign), "--out", str(tmp_path), "--quiet"])
     assert result.exit_code == 0, result.output
     assert "seeds: exact h = 2: 3 seeds" in result.output and "max seeds" in result.output

@@ -12,8 +12,12 @@ from rich.table import Table
 from rich.text import Text
 
 from cgscale.cli.base import (
+    CampaignArgument,
+    JsonOption,
     LiggghtsOption,
     OptionError,
+    OutOption,
+    WorkersOption,
     YesOption,
     at_least,
     command,
@@ -31,8 +35,8 @@ from cgscale.cli.base import (
 
 @command("expand", example="cgscale expand campaigns/smoke.yaml --json")
 def expand(
-    campaign: Annotated[Path, typer.Argument(help="Campaign YAML file.")],
-    as_json: Annotated[bool, typer.Option("--json", help="Machine-readable output.")] = False,
+    campaign: CampaignArgument,
+    as_json: JsonOption = False,
     yes: YesOption = False,
 ) -> None:
     """Expand a campaign into its run matrix (one row per rule x scale factor x seed)."""
@@ -80,8 +84,8 @@ def _expand_table(spec: Any, plans: list[Any]) -> None:
 
 @command("render", example="cgscale render campaigns/smoke.yaml --out runs")
 def render(
-    campaign: Annotated[Path, typer.Argument(help="Campaign YAML file.")],
-    out: Annotated[Path, typer.Option("--out", help="Output directory.")] = Path("runs"),
+    campaign: CampaignArgument,
+    out: OutOption = Path("runs"),
     yes: YesOption = False,
 ) -> None:
     """Render every run's deck, walls and data file into OUT/<campaign>/runs/<run_id>/."""
@@ -104,11 +108,9 @@ def render(
 
 @command("run", example="cgscale run campaigns/smoke.yaml --out runs --workers 2")
 def run_command(
-    campaign: Annotated[Path, typer.Argument(help="Campaign YAML file.")],
-    out: Annotated[Path, typer.Option("--out", help="Output directory.")] = Path("runs"),
-    workers: Annotated[
-        int | None, typer.Option(help="Concurrent LIGGGHTS runs; default execution.workers.")
-    ] = None,
+    campaign: CampaignArgument,
+    out: OutOption = Path("runs"),
+    workers: WorkersOption = None,
     retries: Annotated[int, typer.Option(help="Rerun a failed run up to K more times.")] = 0,
     quiet: Annotated[bool, typer.Option("--quiet", help="Plain lines, no progress bar.")] = False,
     dry_run: Annotated[
@@ -284,7 +286,7 @@ def init(
 @command("status", example="cgscale status runs/smoke --json")
 def status(
     directory: Annotated[Path, typer.Argument(help="OUT dir or OUT/<campaign> directory.")],
-    as_json: Annotated[bool, typer.Option("--json", help="Machine-readable output.")] = False,
+    as_json: JsonOption = False,
 ) -> None:
     """Counts and per-run state (pending, running, done, failed, interrupted, stale)."""
     from cgscale.dispatch.state import campaign_status, counts, find_campaign_dir

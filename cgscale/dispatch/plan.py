@@ -75,9 +75,7 @@ def plan_campaign(spec: CampaignSpec, out: Path) -> list[PlannedRun]:
         for run_dir in sorted(p for p in runs_root.iterdir() if p.is_dir()):
             if run_dir.name not in current:
                 s = run_status(run_dir, False)
-                planned.append(
-                    PlannedRun(run_dir.name, "stale", "stale", s.rule, s.factor, s.seed)
-                )
+                planned.append(PlannedRun(run_dir.name, "stale", "stale", s.rule, s.factor, s.seed))
     return planned
 
 
