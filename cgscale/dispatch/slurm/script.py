@@ -235,9 +235,9 @@ def parse_time_limit(text: str) -> str:
         seconds = parse_quantity(text, "s")
     except UnitError:
         raise DispatchError(
-            f"--time {text!r} is neither a Slurm time (minutes, HH:MM:SS, D-HH:MM:SS, "
+            f"time limit {text!r} is neither a Slurm time (minutes, HH:MM:SS, D-HH:MM:SS, "
             "UNLIMITED) nor a duration with a unit ('90 min')"
         ) from None
     if not seconds > 0:
-        raise DispatchError(f"--time must be positive, got {text!r}")
+        raise DispatchError(f"a time limit must be positive, got {text!r}")
     return slurm_time(seconds)
