@@ -29,14 +29,16 @@ from cgscale.verify.thermo import check_columns, column_factors, compare_thermo,
 
 
 @dataclass
-class _Run:
+class VerifyRun:
+    """One run of a verification campaign: its id, status, reason and directory."""
+
     run_id: str
     status: str
     reason: str
     run_dir: Path
 
 
-def _gradient(run: _Run, window: tuple[float, float], measure: MeasureDecl) -> float:
+def _gradient(run: VerifyRun, window: tuple[float, float], measure: MeasureDecl) -> float:
     curve = build_curve(run.run_dir)
     spec = MeasureSpec.from_json(measure.name, measure.to_json())
     return fit_measure(curve, spec, window, where=run.run_dir).value
@@ -47,8 +49,8 @@ def _compare_pair(
     rule: str,
     h: float,
     seed: int,
-    ref: _Run | None,
-    twin: _Run | None,
+    ref: VerifyRun | None,
+    twin: VerifyRun | None,
     measure: MeasureDecl,
     horizon: int,
 ) -> PairResult:
@@ -142,7 +144,7 @@ def summarise(
 def analyse(
     spec: CampaignSpec,
     root: Path,
-    runs: dict[tuple[str, float, int], _Run],
+    runs: dict[tuple[str, float, int], VerifyRun],
     *,
     tolerance: float,
     thermo_tolerance: float = THERMO_TOLERANCE,

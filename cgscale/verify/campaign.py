@@ -14,7 +14,7 @@ from cgscale.errors import CgscaleError, SpecError
 from cgscale.expand import expand, template_of
 from cgscale.scaling.engine import Mode
 from cgscale.spec.models import CampaignSpec
-from cgscale.verify.analysis import _Run, analyse
+from cgscale.verify.analysis import VerifyRun, analyse
 from cgscale.verify.errors import (
     DEFAULT_TOLERANCE,
     HORIZON_STEPS,
@@ -165,7 +165,7 @@ class Verification:
         runnable = [h for h in self.spec.scale_factors if (rules[0], h) not in dropped]
         root = campaign_dir(self.out, self.spec)
         result: CampaignResult | None = None
-        runs: dict[tuple[str, float, int], _Run] = {}
+        runs: dict[tuple[str, float, int], VerifyRun] = {}
         if any(is_reference(h) for h in runnable) and len(runnable) > 1 and not self._stopped:
             spec = self.spec.model_copy(update={"scale_factors": runnable})
             self._runner = LocalCampaign(
@@ -178,7 +178,7 @@ class Verification:
             result = self._runner.run()
             for r in result.results:
                 plan = r.run.plan
-                runs[(plan.rule, plan.factor, plan.seed)] = _Run(
+                runs[(plan.rule, plan.factor, plan.seed)] = VerifyRun(
                     plan.run_id, r.status, " ".join((r.reason or "").split()), r.run.run_dir
                 )
         verdict = analyse(
