@@ -17,6 +17,7 @@ from cgscale.parse.log import iter_markers
 from cgscale.stats.state import coordination, disc_rectangle_area, porosity
 
 from .conftest import ROOT, need_liggghts
+from .test_parse_dump import tiny_campaign  # noqa: F401  (fixture)
 
 TINY = ROOT / "tests" / "campaigns" / "tiny.yaml"
 
@@ -233,3 +234,29 @@ def test_a_stiff_material_renders_hard_particles(tmp_path: Path) -> None:
         text = TINY.read_text().replace("youngs_modulus: 100 MPa", f"youngs_modulus: {modulus}")
         (run,) = render_campaign(parse_campaign(text, TINY), tmp_path / modulus.replace(" ", ""))
         assert ("hard_particles  yes" in (run.run_dir / "in.biaxial2d").read_text()) == expected
+
+
+@pytest.mark.liggghts
+def test_a_run_without_its_particle_dump_keeps_the_report(
+    tiny_campaign: Path,  # noqa: F811
+    tmp_path: Path,
+) -> None:
+    """A done run whose state cannot be recorded still gives its measures; its state
+    columns are empty and a note says why."""
+    import shutil
+
+    from cgscale.stats import build_report
+
+    campaign = tmp_path / "tiny"
+    shutil.copytree(tiny_campaign, campaign)
+    broken = sorted((campaign / "runs").iterdir())[0]
+    (broken / "particles_start.dump").unlink()
+    (broken / "state.json").unlink(missing_ok=True)
+    summary = build_report(campaign, figures=False)
+    samples = pd.read_csv(campaign / "results" / "samples.csv").set_index("run_id")
+    assert math.isnan(samples.loc[broken.name, "porosity_global"])
+    # (a bulk region can be empty: 2 largest diameters from each wall of a narrow h = 2 sample)
+    assert samples.drop(index=broken.name)["porosity_global"].notna().all()
+    assert samples.loc[broken.name, "gradient"] > 0
+    assert any("without a recorded sample state" in n for n in summary.notes)
+    assert not (broken / "state.json").exists()

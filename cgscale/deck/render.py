@@ -209,21 +209,15 @@ def resolved_state(
     template: Template, spec: CampaignSpec, params: dict[str, float]
 ) -> dict[str, Any]:
     """The template's ``state:`` with its ``basis`` expression evaluated for this run."""
-    state = dict(template.state)
-    if "basis" in state:
-        state["basis"] = str(_evaluate_for_run(template, spec, params, state["basis"]))
-    return state
-
-
-def _evaluate_for_run(
-    template: Template, spec: CampaignSpec, params: dict[str, float], text: Any
-) -> Any:
     from cgscale.deck.expressions import ExpressionError, evaluate
 
-    try:
-        return evaluate(text, parameter_scope(spec, template, params))
-    except ExpressionError as exc:
-        raise TemplateError(template.name, f"state.basis: {text!r}: {exc}") from None
+    state = dict(template.state)
+    if "basis" in state:
+        try:
+            state["basis"] = str(evaluate(state["basis"], parameter_scope(spec, template, params)))
+        except ExpressionError as exc:
+            raise TemplateError(template.name, f"state.basis: {state['basis']!r}: {exc}") from None
+    return state
 
 
 @dataclass(frozen=True)

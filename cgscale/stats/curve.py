@@ -33,7 +33,8 @@ import pandas as pd
 
 from cgscale.deck.expressions import ExpressionError, evaluate
 from cgscale.errors import CgscaleError
-from cgscale.fileio import read_json_object, write_text_atomic
+from cgscale.fileio import write_text_atomic
+from cgscale.layout import STATEPOINT, load_statepoint
 from cgscale.parse import read_log
 from cgscale.parse.dump import read_dump_local
 from cgscale.parse.log import BOUNDARY_COLUMN, iter_markers
@@ -42,7 +43,7 @@ from cgscale.stats.errors import StatsError
 CURVE_FILE = "curve.csv"
 LOG_FILE = "log.liggghts"
 SCREEN_FILE = "screen.txt"
-STATEPOINT_FILE = "statepoint.json"
+STATEPOINT_FILE = STATEPOINT
 
 #: Fewest points a gradient is fitted to.
 MIN_POINTS = 3
@@ -199,10 +200,9 @@ def fit_measure(
 
 def read_statepoint(run_dir: Path) -> dict[str, Any]:
     """A run directory's ``statepoint.json`` (a StatsError naming it if missing or bad)."""
-    path = run_dir / STATEPOINT_FILE
-    record = read_json_object(path, StatsError)
+    record = load_statepoint(run_dir, StatsError)
     if record is None:
-        raise StatsError(path, "missing: not a rendered run directory")
+        raise StatsError(run_dir / STATEPOINT_FILE, "missing: not a rendered run directory")
     return record
 
 
