@@ -28,6 +28,10 @@ loading:
   confining_stress: 100 kPa
   axial_strain_rate: 0.01 1/s
   max_axial_strain: 0.01
+# docs/results/rules was made on samples tested as consolidated (bulk porosity about 0.16,
+# recorded in its state.md); kept so, so that it can be recomputed
+preparation:
+  porosity_control: false
 numerics:
   timestep_fraction: 0.1  # of the Rayleigh time of the smallest particle, at h = 1
 analysis:

@@ -20,6 +20,10 @@ loading:
   confining_stress: 100 kPa
   axial_strain_rate: 0.01 1/s
   max_axial_strain: 0.01
+# a pipeline check, not a study: its soft samples are tested as consolidated (bulk porosity
+# about 0.16, recorded in state.md), not at sample.porosity; campaigns/paper.yaml controls it
+preparation:
+  porosity_control: false
 numerics:
   timestep_fraction: 0.1  # of the Rayleigh time of the smallest particle
 analysis:

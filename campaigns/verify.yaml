@@ -22,6 +22,10 @@ loading:
   confining_stress: 100 kPa
   axial_strain_rate: 0.01 1/s
   max_axial_strain: 0.005
+# exact-scaling twins compare the same preparation at every h: the porosity control is
+# off (its probes would only add steps)
+preparation:
+  porosity_control: false
 numerics:
   timestep_fraction: 0.1  # of the Rayleigh time of the smallest particle
 analysis:

@@ -41,7 +41,7 @@ def test_render_layout(tmp_path: Path) -> None:
     record = json.loads((run / "statepoint.json").read_text())
     assert record["run_id"] == run.name
     assert record["deck"] == "in.biaxial2d"
-    assert record["completion"] == {"marker": "loading_done"}
+    assert record["completion"] == {"marker": "loading_done", "failure": "run_failed"}
     assert record["statepoint"]["template"] == "biaxial2d"
     assert record["inertial_number"] < 1e-3 and record["quasi_static"] is True
     atoms = _atoms(run / "particles.data")

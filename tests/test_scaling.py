@@ -323,6 +323,8 @@ def test_coarse_grain_keeps_system_level_parameters() -> None:
     two = _biaxial_parameters("exact", 2.0, Mode.COARSE_GRAIN)
     template = load_template("biaxial2d")
     for name, decl in template.declarations.items():
+        if name in template.conditions and name not in one:
+            continue  # not a parameter of this campaign (its `when` is false)
         if decl.level is Level.SYSTEM:
             assert two[name] == one[name], name
     assert two["radius_min"] == 2 * one["radius_min"]

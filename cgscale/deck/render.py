@@ -69,7 +69,7 @@ def plate(
 def environment(template: Template) -> jinja2.Environment:
     """The one Jinja environment: strict, no autoescape, globals registered here."""
     env = jinja2.Environment(
-        loader=jinja2.FileSystemLoader(str(template.path)),
+        loader=jinja2.FileSystemLoader([str(f) for f in (template.path, *template.chain)]),
         undefined=jinja2.StrictUndefined,
         keep_trailing_newline=True,
         autoescape=False,

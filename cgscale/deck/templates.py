@@ -131,6 +131,8 @@ class Template:
     state: dict[str, Any] = field(default_factory=dict)
     """How the tested state of a run is recorded (:mod:`cgscale.stats.state`)."""
     functions: dict[str, Callable[..., Any]] = field(default_factory=dict, repr=False)
+    chain: tuple[Path, ...] = ()
+    """The folders it extends, nearest first (a deck may include their ``_*.j2`` files)."""
 
     def files(self) -> list[Path]:
         return _template_files(self.path)
@@ -346,6 +348,7 @@ def _load(path: Path, digest: str, source: str) -> Template:
         },
         outputs=tuple(str(v) for v in raw.get("outputs") or ()),
         functions=functions,
+        chain=tuple(reversed(chain[:-1])),
     )
     check_names(template, reader)
     return template

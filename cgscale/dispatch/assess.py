@@ -207,6 +207,10 @@ def _assess(
     if step_col is not None and not df.empty and np.isfinite(df[step_col].iloc[-1]):
         last_step = int(df[step_col].iloc[-1])
     if spec.completion is not None:
+        failed = [m for m in screen.markers if m.event == spec.completion.failure]
+        if failed:  # the deck's own reason comes first: it says why the run stopped
+            body = failed[-1].text[len(spec.completion.failure) :].strip()
+            problems.insert(0, body or f"the deck stopped ('CGSCALE {failed[-1].text}')")
         problem = _completion_problem(spec.completion, screen.markers, last_step)
         if problem is not None:
             problems.append(problem)

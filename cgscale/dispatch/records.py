@@ -42,6 +42,9 @@ class Completion:
     marker: str
     start_marker: str = "loading_start"
     length_key: str = "n_load"
+    failure: str = "run_failed"
+    """The event of a marker by which the deck says why it stopped short (its text after
+    the event is the run's reason): ``CGSCALE run_failed porosity_unreachable: ...``."""
 
 
 @dataclass(frozen=True)
@@ -101,12 +104,12 @@ def load_spec(run_dir: Path) -> RunSpec:
     if raw not in (None, {}):  # absent, null or {}: a clean exit is enough
         if not isinstance(raw, dict) or not isinstance(raw.get("marker"), str) or not raw["marker"]:
             raise RunDirError(path, 'completion: must be an object like {"marker": "loading_done"}')
-        extra = set(raw) - {"marker", "start_marker", "length_key"}
+        extra = set(raw) - {"marker", "start_marker", "length_key", "failure"}
         if extra:
             raise RunDirError(
                 path,
                 f"completion: unknown key(s) {sorted(extra)}; valid: marker, "
-                "start_marker, length_key",
+                "start_marker, length_key, failure",
             )
         completion = Completion(**{k: str(v) for k, v in raw.items()})
     names: dict[str, tuple[str, ...]] = {}

@@ -4,8 +4,10 @@ Contract of a run directory (written by the render stage): ``statepoint.json`` i
 with at least ``run_id`` and ``deck`` (the deck's file name in the directory), next to the deck
 and its input files. Optional ``"completion": {"marker": "loading_done"}`` makes the run
 complete only if ``CGSCALE loading_done step=E`` is on the screen and, when an earlier
-``CGSCALE loading_start step=S n_load=N`` exists, ``E == S + N``. Without ``completion`` a clean
-exit without any error is enough.
+``CGSCALE loading_start step=S n_load=N`` exists, ``E == S + N``; a marker
+``CGSCALE run_failed <reason>`` (the event is ``completion.failure``) is the deck's own reason
+for stopping short and becomes the run's. Without ``completion`` a clean exit without any
+error is enough.
 
 Outputs in the run directory: ``screen.txt`` (stdout, line-buffered with ``stdbuf -oL`` so an
 MPI abort cannot swallow it), ``stderr.txt``, ``log.liggghts``, then exactly one record,

@@ -18,7 +18,7 @@ description: >-
 # the run directory under its name without .j2), and the marker its screen must show for
 # a run to count as complete.
 deck: in.biaxial2d
-completion: {marker: loading_done}
+completion: {marker: loading_done, failure: run_failed}
 # Files a finished run must have written, besides screen.txt and log.liggghts.
 outputs: [contacts.dump, particles_start.dump, particles_end.dump]
 
@@ -122,6 +122,39 @@ keys:
         gt: 0
         default: 1.0
         help: the stress-controlled boundaries' speed limit during preparation, over the test's
+      porosity_control:
+        type: bool
+        default: true
+        help: >-
+          bring every sample to sample.porosity (on sample.porosity_basis) before loading:
+          a sample looser than the target is consolidated again at a lower friction until
+          it is not, then the friction is restored; a target the material cannot hold fails
+          the run with the porosity reached. false: test the sample as consolidated
+      porosity_tolerance:
+        unit: "1"
+        gt: 0
+        lt: 1
+        default: 0.01
+        help: >-
+          the band around sample.porosity every sample must be tested in, else the run fails
+          (porosity control only)
+      porosity_aim:
+        unit: "1"
+        gt: 0
+        lt: 1
+        default: 0.003
+        help: >-
+          the control stops lowering the friction once the porosity is at most
+          sample.porosity plus this
+      densify_friction:
+        unit: "1"
+        ge: 0
+        default: null
+        help: >-
+          the particle friction at which a sample looser than the target is densified under
+          the confining stress (porosity control); default half of material.friction (a
+          slow creep the control can stop near the target; at zero friction the skeleton
+          collapses past it)
   output:
     help: output intervals, in axial strain during loading (the same time interval before)
     keys:
@@ -231,6 +264,23 @@ parameters:
   preparation_friction: {quantity: friction, level: particle,
                        from: "preparation.friction if preparation.friction is not None else material.friction",
                        doc: "particle friction of growth and consolidation (restored before loading)"}
+  porosity_control:   {unit: "1", level: system, from: "1 if preparation.porosity_control else 0",
+                       doc: "1: the preparation brings the sample to the target porosity (a control loop on the friction)"}
+  porosity_margin:    {unit: "1", level: system, from: "2.0 if sample.porosity_basis == 'bulk' else 0.0",
+                       doc: "the porosity the control holds is that of the cell less this many largest diameters along every wall"}
+  porosity_aim:       {unit: "1", level: system, from: preparation.porosity_aim,
+                       when: preparation.porosity_control}
+  porosity_band:      {unit: "1", level: system, from: preparation.porosity_tolerance,
+                       when: preparation.porosity_control}
+  densify_friction:   {quantity: friction, level: particle, from: "preparation.densify_friction if preparation.densify_friction is not None else 0.5 * material.friction",
+                       when: preparation.porosity_control,
+                       doc: "the friction a too loose sample is densified at"}
+  densify_friction_floor: {quantity: friction, level: particle, from: "0.01 * material.friction",
+                       when: preparation.porosity_control,
+                       doc: "the densifying friction is lowered by 30 % when the creep stalls, down to this"}
+  probe_interval:     {quantity: time, level: system,
+                       from: "0.25 * transit_time(sample.height, contact_modulus(material, sample), material.density)",
+                       doc: "the porosity is probed at this interval while densifying"}
   preparation_servo_velocity: {quantity: velocity, level: system,
                        from: "preparation.servo_speed_factor * loading.confining_stress / sqrt(material.density * contact_modulus(material, sample))",
                        doc: "speed limit of the stress-controlled boundaries during preparation"}
@@ -290,6 +340,8 @@ steps:
   check: ceil_steps(check_interval / timestep)
   check_max: ceil_steps(consolidation_max_duration / (check * timestep))
   consolidation_max: check * check_max
+  probe: ceil_steps(probe_interval / timestep)
+  probe_max: ceil_steps(consolidation_max_duration / (probe * timestep))
   loading: ceil_steps(loading_duration / (dump * timestep)) * dump
 
 # The run's time step, its inertial number I = rate d sqrt(rho / p) (quasi-static <= 1e-3)
@@ -327,6 +379,7 @@ thermo:
   conv: {}
   q: {quantity: stress, floor: confining_stress}   # a difference of stresses ~ sigma_c: its rounding is relative to sigma_c
   epsv: {quantity: strain, floor: 1.0e-9}
+  phi: {quantity: porosity, floor: 1.0e-9}
 
 # How a run's loading curve (curve.csv) is built: the thermo rows of phase `phase` from the
 # step of the marker `start.marker` for `start.steps` steps (boundary rows dropped), columns

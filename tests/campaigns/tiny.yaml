@@ -20,6 +20,9 @@ loading:
   confining_stress: 100 kPa
   axial_strain_rate: 0.01 1/s
   max_axial_strain: 0.01
+# tested as consolidated: the porosity control has tests of its own (tests/test_porosity_control.py)
+preparation:
+  porosity_control: false
 numerics:
   timestep_fraction: 0.1  # of the Rayleigh time of the smallest particle
 analysis:
