@@ -4,17 +4,37 @@
 # by the paper's count (about 20,150 with the exact mean disk area).
 #
 # The paper gives no material, confinement or loading; these are chosen for a dense,
-# sand-like assembly that stays quasi-static at every h:
-# - quartz sand grains: density 2650 kg/m^3, Poisson's ratio 0.3, inter-particle friction
-#   0.5 (a friction angle near 27 degrees, typical of sand grain contacts), restitution 0.5;
-# - Young's modulus 100 MPa, not quartz's 70 GPa: the usual DEM softening that keeps the
-#   time step affordable. At 100 kPa confinement the Hertz stiffness number
-#   (E / p)^(2/3) is 100, so contact overlaps are about 1 % of a radius: grains are still
-#   nearly rigid and the assembly's response is dominated by its fabric, not by softness;
+# sand-like assembly tested in a controlled state at every h:
+# - every sample is tested at porosity 0.2 wall to wall (`porosity_basis: global`: the
+#   paper's packings are generated to 0.2 in the W x H box, PFC2D's porosity), brought there
+#   by the porosity control (README, "Porosity control") and failed if it cannot be;
+# - grains: density 2650 kg/m^3 (quartz), Poisson's ratio 0.3, restitution 0.5;
+# - Young's modulus 2 GPa, not quartz's 70 GPa (the usual DEM softening), but stiff enough
+#   that the mean contact overlap at 100 kPa is 0.7 % of the mean radius (at most 1 %;
+#   measured 0.71-0.72 % at h = 2 and 4, 2.4 % the largest): the grains are nearly rigid
+#   and the sample's response is its fabric's, not its softness'. The earlier 100 MPa gave
+#   4.8 % (a 20 times softer regime);
+# - contact friction 1.0: discs without rolling resistance must be rough for the loosest
+#   state they hold under 100 kPa to be as loose as 0.2. Measured wall to wall at E = 2 GPa:
+#   0.195 / 0.203 / 0.207 at friction 0.5 / 0.7 / 1.0 (2.4 x 4.8 m, servo growth), 0.1986 at
+#   0.8 and 0.2008 / 0.2022 at 1.0 (this geometry, h = 2 / 4, this preparation): at 0.5 a
+#   porosity of 0.2 is not reachable at all (the runs fail, saying so);
 # - confining stress 100 kPa, a shallow soil's;
-# - axial strain rate 0.01 1/s to 1 % axial strain: the inertial number
-#   I = rate x d x sqrt(rho / p) is 1e-4 at h = 1 and 3.9e-4 at h = 4 (largest grains),
-#   below 1e-3 everywhere (quasi-static, GDR MiDi 2004); `cgscale expand` shows it per run;
+# - axial strain rate 0.025 1/s to 1 % axial strain: the inertial number
+#   I = rate x d x sqrt(rho / p) is 2.4e-4 at h = 1 and 9.8e-4 at h = 4 (mean diameters),
+#   at most 1e-3 everywhere (quasi-static, GDR MiDi 2004; `cgscale expand` shows it per
+#   run). The stiffer grains shorten the time step 4.5 times (Rayleigh time ~ E^-1/2), but
+#   the wave transit time that sets the preparation shrinks with it, and the faster loading
+#   the inertial number allows (0.025 instead of 0.01 1/s) pays for most of the rest: the
+#   steps per run are about those of the 100 MPa study (see docs/results/paper/README.md);
+# - preparation: the servo plates move at up to 5 times sigma_c / sqrt(rho E) while the
+#   sample is consolidated (they stand still while the grains grow), and consolidation ends
+#   when the stresses are within 2 % and the load-bearing grains' kinetic energy is below
+#   10 % of what they would have moving at the loading velocity (their rms velocity below a
+#   third of it; the loading's own velocity field has a third of that energy): on these
+#   stiff samples the residual vibration decays slowly (rms 0.08-0.2 m/s for the last 40 %
+#   of a consolidation at 0.01), and waiting for it would make the preparation longer than
+#   the loading; `state.md` records the ratio each sample was tested at;
 # - the gradient is fitted over the first half of the loading, as the paper's Table 3 is
 #   a gradient of the nearly linear part.
 campaign: paper
@@ -27,17 +47,23 @@ sample:
   width: 6 m
   height: 12 m
   porosity: 0.2
+  porosity_basis: global
   radius: {distribution: gaussian, min: 0.02 m, max: 0.04 m}
 material:
   density: 2650 kg/m^3
-  youngs_modulus: 100 MPa
+  youngs_modulus: 2 GPa
   poisson_ratio: 0.3
   restitution: 0.5
-  friction: 0.5
+  friction: 1.0
 loading:
   confining_stress: 100 kPa
-  axial_strain_rate: 0.01 1/s
+  axial_strain_rate: 0.025 1/s
   max_axial_strain: 0.01
+consolidation:
+  kinetic_energy_tolerance: 0.1
+preparation:
+  porosity_control: true
+  servo_speed_factor: 5
 numerics:
   timestep_fraction: 0.1
 analysis:

@@ -139,6 +139,26 @@ def test_samples_recomputed_from_curves(reported: Path) -> None:
         assert row.gradient > 0
 
 
+def test_curves_archive_holds_every_used_curve(reported: Path) -> None:
+    """results/curves.csv.gz: each sample's curve.csv, rows and values, with its identity."""
+    samples = results(reported, "samples.csv")
+    archive = pd.read_csv(reported / "results" / "curves.csv.gz")
+    assert list(archive.columns[:4]) == ["run_id", "rule", "h", "seed"]
+    assert list(dict.fromkeys(archive["run_id"])) == list(samples["run_id"])
+    for row in samples.itertuples():
+        part = archive[archive["run_id"] == row.run_id].drop(
+            columns=["run_id", "rule", "h", "seed"]
+        )
+        curve = pd.read_csv(reported / "runs" / row.run_id / "curve.csv")
+        assert list(part.columns) == list(curve.columns)
+        np.testing.assert_allclose(
+            part.to_numpy(dtype=float), curve.to_numpy(dtype=float), rtol=1e-11, equal_nan=True
+        )
+    assert set(archive.loc[archive["run_id"] == samples["run_id"].iloc[0], "h"]) == {
+        samples["h"].iloc[0]
+    }
+
+
 def test_table3_recomputed_from_samples(reported: Path) -> None:
     samples = results(reported, "samples.csv")
     table = results(reported, "table3.csv")

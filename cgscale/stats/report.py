@@ -12,6 +12,7 @@ bytes):
   (:mod:`cgscale.stats.compare`);
 - ``cost.csv`` / ``cost.md``: wall time, particles and steps per rule and h, measured and
   from the scaling engine (:mod:`cgscale.stats.cost`);
+- ``curves.csv.gz``: every used run's loading curve, with its run id, rule, h and seed;
 - ``summary.json``: all of the above plus provenance;
 - ``fig4_force_strain.png``, ``fig5_error_vs_scale.png``, ``fig6_variance_vs_scale.png``,
   ``fig_rules_error_vs_scale.png``, ``fig_cost_vs_scale.png``.
@@ -21,6 +22,7 @@ Each run's ``curve.csv`` is (re)written into its run directory.
 
 from __future__ import annotations
 
+import gzip
 import json
 import math
 import shutil
@@ -109,6 +111,28 @@ class ReportSummary:
     @property
     def n_used(self) -> int:
         return len(self.used)
+
+
+#: Every used run's loading curve in one file, for reanalysis without the run directories.
+CURVES_ARCHIVE = "curves.csv.gz"
+
+
+def curves_archive(samples: pd.DataFrame, curves: dict[str, pd.DataFrame]) -> bytes:
+    """The loading curve of every sample of ``samples``, one CSV with its ``run_id``, ``rule``,
+    ``h`` and ``seed`` (and swept keys) first, rows in the order of ``samples.csv``;
+    gzip-compressed with a zero time stamp, so that the same curves give the same bytes."""
+    keys = [c for c in ("run_id", "rule", "h", "seed") if c in samples.columns]
+    keys += [c for c in samples.columns if "." in c]  # swept keys (dotted), if any
+    frames = []
+    for row in samples[keys].to_dict("records"):
+        curve = curves.get(str(row["run_id"]))
+        if curve is None:
+            continue
+        head = pd.DataFrame({k: [row[k]] * len(curve) for k in keys})
+        frames.append(pd.concat([head, curve.reset_index(drop=True)], axis=1))
+    table = pd.concat(frames, ignore_index=True) if frames else pd.DataFrame(columns=keys)
+    text = table.to_csv(index=False, float_format="%.12g", lineterminator="\n")
+    return gzip.compress(text.encode(), mtime=0)
 
 
 def _number(value: Any) -> Any:
@@ -443,6 +467,8 @@ def _build_report(
         raise NothingToReport(campaign_dir, [e.status for e in analysed])
     for run_id, curve in curves.items():
         write_curve(campaign_dir / "runs" / run_id, curve)
+    write_bytes(results / CURVES_ARCHIVE, curves_archive(samples, curves))
+    files.append(results / CURVES_ARCHIVE)
     for run_id, state in states.items():
         if "error" not in state:
             write_state(campaign_dir / "runs" / run_id, state)

@@ -38,6 +38,22 @@ def growth_ratio(porosity: float) -> float:
     return 1.0 / default_growth_ratio(porosity)
 
 
+def settle_porosity_of(porosity: float) -> float:
+    """The loose porosity the fast growth of a controlled preparation ends at: 0.05 above
+    the target (halfway to the packing's 0.58 for loose targets)."""
+    return min(porosity + 0.05, 0.5 * (porosity + 0.58))
+
+
+def settle_time(sample: Any, material: Any, loading: Any) -> float:
+    """The slow growth from settle_porosity_of(porosity) to the target: the mean radius's
+    change over half the servo speed limit sigma_c / sqrt(rho E) (two growing neighbours
+    close at most at that speed, an impact stress rho c v of at most sigma_c)."""
+    ratio = math.sqrt((1.0 - settle_porosity_of(sample.porosity)) / (1.0 - sample.porosity))
+    change = radius_mean(sample.radius) * (1.0 - ratio)
+    speed = loading.confining_stress / math.sqrt(material.density * contact_modulus(material, sample))
+    return change / (0.5 * speed)
+
+
 # ---------------------------------------------------------------- contact laws
 
 

@@ -272,6 +272,14 @@ parameters:
                        when: preparation.porosity_control}
   porosity_band:      {unit: "1", level: system, from: preparation.porosity_tolerance,
                        when: preparation.porosity_control}
+  settle_porosity:    {unit: "1", level: system, from: "settle_porosity_of(sample.porosity)",
+                       doc: "porosity control: the fast growth ends at this loose porosity, the slow one at the target"}
+  growth_ratio_settle: {unit: "1", level: particle,
+                       from: "growth_ratio(sample.porosity) * sqrt((1 - settle_porosity_of(sample.porosity)) / (1 - sample.porosity))",
+                       doc: "radius at the end of the fast growth over the packing's"}
+  settle_duration:    {quantity: time, level: particle,
+                       from: "settle_time(sample, material, loading) if preparation.porosity_control else 0.0",
+                       doc: "the slow growth: the mean radius's last change at half the servo speed limit"}
   densify_friction:   {quantity: friction, level: particle, from: "preparation.densify_friction if preparation.densify_friction is not None else 0.5 * material.friction",
                        when: preparation.porosity_control,
                        doc: "the friction a too loose sample is densified at"}
@@ -292,12 +300,13 @@ parameters:
                        doc: "the top wall's target while loading, over sigma_c W t (never reached)"}
   # ---- phases and output (system level)
   growth_duration:    {quantity: time, level: system,
-                       from: "consolidation.growth_duration or 20.0 * transit_time(sample.height, contact_modulus(material, sample), material.density)"}
+                       from: "consolidation.growth_duration or (4.0 if preparation.porosity_control else 20.0) * transit_time(sample.height, contact_modulus(material, sample), material.density)",
+                       doc: "the (fast) growth: 20 wave transit times, 4 under porosity control (a slow growth follows)"}
   consolidation_max_duration: {quantity: time, level: system,
                        from: "consolidation.max_duration or 200.0 * transit_time(sample.height, contact_modulus(material, sample), material.density)"}
   check_interval:     {quantity: time, level: system,
-                       from: "2.0 * transit_time(sample.height, contact_modulus(material, sample), material.density)",
-                       doc: "consolidation criteria checked at this interval"}
+                       from: "(1.0 if preparation.porosity_control else 2.0) * transit_time(sample.height, contact_modulus(material, sample), material.density)",
+                       doc: "consolidation criteria checked at this interval: 2 wave transit times, 1 under porosity control"}
   loading_duration:   {quantity: time, level: system,
                        from: loading.max_axial_strain / loading.axial_strain_rate,
                        doc: "max_axial_strain / axial_strain_rate"}
@@ -337,6 +346,8 @@ steps:
   dump: ceil_steps(dump_interval / (thermo * timestep)) * thermo
   growth_chunk: ceil_steps(growth_duration / (growth_chunks * adapt_interval * timestep)) * adapt_interval
   growth: growth_chunk * growth_chunks
+  settle_chunk: ceil_steps(settle_duration / (growth_chunks * adapt_interval * timestep)) * adapt_interval
+  settle: "settle_chunk * growth_chunks if settle_duration > 0 else 0"
   check: ceil_steps(check_interval / timestep)
   check_max: ceil_steps(consolidation_max_duration / (check * timestep))
   consolidation_max: check * check_max
@@ -349,7 +360,7 @@ steps:
 run:
   timestep: timestep
   inertial_number: inertial_number(axial_strain_rate, 2.0 * radius_mean, density, confining_stress)
-  planned_steps: growth + consolidation_max + loading
+  planned_steps: growth + settle + consolidation_max + loading
 
 # Every thermo column of the deck and the quantity whose factor scales it (verify compares
 # twin / factor against the original); plane: per unit thickness; floor: an absolute floor
