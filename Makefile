@@ -22,3 +22,4 @@ bench: setup
 	$(VENV)/bin/python bench/bench_packing.py
 	$(VENV)/bin/python bench/bench_parse.py
 	$(VENV)/bin/python bench/bench_campaign.py
+	$(VENV)/bin/python bench/bench_deck.py

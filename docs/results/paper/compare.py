@@ -2,12 +2,14 @@
 
     .venv/bin/python docs/results/paper/compare.py RESULTS_DIR [--out docs/results/paper]
 
-Reads our ``table3.csv`` and ``errors.csv`` (from ``cgscale report``) and the paper's Table 3
+Reads our ``errors.csv`` and ``bias.csv`` (from ``cgscale report``) and the paper's Table 3
 as transcribed in ``paper_table3.csv`` (its theory values and its 5/10/20-sample averages, the
-2D force per unit thickness in PFC2D units). The paper gives per-h averages, not its samples,
-so only the error of the mean, |G_theory - G_average| / G_theory, can be computed for it; we
-show that reading for both, beside our mean of the per-sample errors (Fig. 5's quantity) and
-their variance (Fig. 6's).
+2D force per unit thickness in PFC2D units). Like for like: the paper gives per-h averages of
+5, 10 and 20 samples, not its samples, so the quantity both can give is the error of the
+n-sample mean, |G_average - G_theory| / G_theory; that is also what the paper's Fig. 5 plots
+(its values lie below Table 3's per-sample spread, which a mean of per-sample |errors| never
+does). Beside it: our signed bias of the 20-sample mean with its 95 % t-interval (the h = 1
+reference's uncertainty propagated) and the spread of G_i / G_th beside its N^-1/2 growth.
 """
 
 from __future__ import annotations
@@ -58,19 +60,28 @@ def main() -> None:
             return "-"
         return f"{100 * float(value):.2f} %"
 
+    bias = pd.read_csv(args.results / "bias.csv")
+    bias = bias[bias["rule"] == "exact"]
     lines = [
-        "| h | paper, error of the 20-sample mean | ours, error of the 20-sample mean | "
-        "ours, mean of per-sample errors (Fig. 5) | ours, variance of per-sample errors "
-        "(Fig. 6) | our samples |",
-        "|---|---|---|---|---|---|",
+        "| h | paper: error of the mean, n = 5 / 10 / 20 | ours: error of the mean, "
+        "n = 5 / 10 / 20 | ours: signed bias of the 20-sample mean [95 % CI] | ours: sd of "
+        "G_i / G_th (N^-1/2 law) |",
+        "|---|---|---|---|---|",
     ]
     for r in rows:
-        var = r["ours var err n=20"]
-        var_text = "-" if var is None or pd.isna(var) else f"{float(var):.2e}"
-        lines.append(
-            f"| {r['h']:g} | {fmt(r['paper err(mean) n=20'])} | {fmt(r['ours err(mean) n=20'])}"
-            f" | {fmt(r['ours mean err n=20'])} | {var_text} | {r['ours used n=20'] or '-'} |"
-        )
+        b = bias[bias["h"].round(6) == round(float(r["h"]), 6)]
+        if len(b) and float(r["h"]) != 1.0:
+            x = b.iloc[0]
+            lo, hi = x["bias_total_lo"], x["bias_total_hi"]
+            signed = f"{100 * x['bias']:+.2f} % [{100 * lo:+.2f}, {100 * hi:+.2f}]"
+            spread = f"{x['ratio_sd']:.4f} ({x['ratio_sd_expected']:.4f})"
+        else:
+            signed, spread = "(reference)", "-"
+            if len(b):
+                spread = f"{b.iloc[0]['ratio_sd']:.4f}"
+        paper_text = " / ".join(fmt(r[f"paper err(mean) n={n}"]) for n in COUNTS)
+        ours_text = " / ".join(fmt(r[f"ours err(mean) n={n}"]) for n in COUNTS)
+        lines.append(f"| {r['h']:g} | {paper_text} | {ours_text} | {signed} | {spread} |")
     (args.out / "comparison.md").write_text("\n".join(lines) + "\n")
 
     fig, axes = plt.subplots(1, len(COUNTS), figsize=(12, 3.6), sharey=True)
@@ -81,21 +92,11 @@ def main() -> None:
         )
         ours = errors[(errors["n"] == n) & (errors["h"] > 1)].sort_values("h")
         ax.plot(ours["h"], 100 * ours["err_of_mean"], "o-", label="ours: error of mean")
-        ax.errorbar(
-            ours["h"],
-            100 * ours["mean_err"],
-            yerr=[
-                100 * (ours["mean_err"] - ours["ci_lo"]),
-                100 * (ours["ci_hi"] - ours["mean_err"]),
-            ],
-            fmt="^:",
-            capsize=3,
-            label="ours: mean per-sample error (95 % CI)",
-        )
+        ax.axhline(0.0, color="0.7", lw=0.8)
         ax.set_title(f"n = {n} samples")
         ax.set_xlabel("scale factor h")
         ax.grid(alpha=0.3)
-    axes[0].set_ylabel("relative error of the gradient [%]")
+    axes[0].set_ylabel("error of the n-sample mean gradient [%]")
     axes[0].legend(fontsize=7)
     fig.tight_layout()
     fig.savefig(args.out / "fig_compare_error.png", dpi=110)
