@@ -209,8 +209,8 @@ def test_a_lower_preparation_friction_makes_denser_samples(tmp_path: Path) -> No
     for name, prep in (("base", {}), ("low", {"friction": 0.1})):
         raw = yaml.safe_load(TINY.read_text())
         raw.update(campaign=name, seeds=2)
-        if prep:
-            raw["preparation"] = prep
+        if prep:  # beside the tiny campaign's porosity_control: false
+            raw["preparation"] = {**raw["preparation"], **prep}
         campaign = tmp_path / f"{name}.yaml"
         campaign.write_text(yaml.safe_dump(raw))
         result = CliRunner().invoke(app, ["run", str(campaign), "--out", str(tmp_path)])
