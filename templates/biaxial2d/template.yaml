@@ -84,6 +84,14 @@ keys:
       confining_stress: {unit: Pa, gt: 0, help: lateral stress held by the servo walls}
       axial_strain_rate: {unit: 1/s, gt: 0}
       max_axial_strain: {unit: "1", gt: 0, lt: 1}
+      lateral_servo:
+        choices: [proportional, pid]
+        default: proportional
+        help: >-
+          the lateral walls' control law during loading: proportional (kp, speed limit
+          sigma_c / sqrt(rho E)), or pid: speed limit 4 rate W, kp 0.5 and an integral term
+          ki = c / (3 W) (c the bar wave speed), which holds sigma_c on stiff samples that
+          push the walls faster than the proportional law's limit
   numerics:
     keys:
       timestep_fraction: {unit: "1", gt: 0, le: 1, default: 0.1,
@@ -292,6 +300,16 @@ parameters:
   preparation_servo_velocity: {quantity: velocity, level: system,
                        from: "preparation.servo_speed_factor * loading.confining_stress / sqrt(material.density * contact_modulus(material, sample))",
                        doc: "speed limit of the stress-controlled boundaries during preparation"}
+  lateral_servo_velocity: {quantity: velocity, level: system,
+                       from: "4.0 * loading.axial_strain_rate * sample.width",
+                       when: "loading.lateral_servo == 'pid'",
+                       doc: "pid: the lateral walls' speed limit in loading, 4 rate W (a wall of a sample dilating at the axial rate moves at about rate W / 2)"}
+  lateral_kp:         {unit: "1", level: system, from: 0.5, when: "loading.lateral_servo == 'pid'",
+                       doc: "pid: proportional gain of the lateral walls in loading"}
+  lateral_ki:         {quantity: strain_rate, level: system,
+                       from: "wave_speed(contact_modulus(material, sample), material.density) / (3.0 * sample.width)",
+                       when: "loading.lateral_servo == 'pid'",
+                       doc: "pid: integral gain, c / (3 W): the integral acts over three wave transits of the width"}
   servo_gain:         {unit: "1", level: system, from: 5,
                        doc: "proportional gain kp of the stress-controlled walls"}
   loading_gain:       {unit: "1", level: system, from: 10,

@@ -23,6 +23,11 @@ keys:
     keys:
       wall_friction:
         help: accepted for campaigns shared with biaxial2d; without walls it has no effect
+  loading:
+    keys:
+      lateral_servo:
+        choices: [proportional]
+        help: the cell's lateral servo is proportional (fix deform); pid is a biaxial2d option
 
 parameters:
   box_margin: null

@@ -1,0 +1,53 @@
+"""The lateral walls' control law during loading (`loading.lateral_servo`), real LIGGGHTS.
+
+On stiff grains loaded fast the proportional law's speed limit sigma_c / sqrt(rho E) is
+below the speed at which the dilating sample pushes the lateral walls, and the lateral
+stress rises (to 1.27 sigma_c at 0.5 % strain in the paper campaign); the PID law holds it.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import pandas as pd
+import pytest
+import yaml
+from typer.testing import CliRunner
+
+from cgscale.cli import app
+
+from .conftest import ROOT, need_liggghts
+
+SMOKE = ROOT / "campaigns" / "smoke.yaml"
+
+
+def _lateral_ratio(tmp_path: Path, law: str) -> pd.Series:
+    raw = yaml.safe_load(SMOKE.read_text())
+    raw.update(campaign=f"servo_{law}", scale_factors=[1], seeds=1)
+    raw["material"].update(youngs_modulus="2 GPa", friction=1.0)
+    raw["loading"].update(axial_strain_rate="0.1 1/s", lateral_servo=law)
+    raw["analysis"]["sample_counts"] = [1]
+    # the paper campaign's preparation (the smoke campaign's does not converge on stiff grains)
+    raw["sample"]["porosity_basis"] = "global"
+    raw["preparation"] = {"porosity_control": True, "servo_speed_factor": 5}
+    raw["consolidation"] = {"kinetic_energy_tolerance": 0.1}
+    campaign = tmp_path / f"servo_{law}.yaml"
+    campaign.write_text(yaml.safe_dump(raw))
+    result = CliRunner().invoke(app, ["run", str(campaign), "--out", str(tmp_path)])
+    assert result.exit_code == 0, result.output
+    (run_dir,) = (tmp_path / f"servo_{law}" / "runs").iterdir()
+    deck = (run_dir / "in.biaxial2d").read_text()
+    assert ("servo/ctrlParam 0.5 " in deck) == (law == "pid")
+    curve = pd.read_csv(run_dir / "curve.csv").dropna(subset=["s_left", "s_right"])
+    return ((curve["s_left"] + curve["s_right"]) / 2.0e5).iloc[1:]
+
+
+@pytest.mark.liggghts
+def test_pid_lateral_servo_holds_the_confining_stress(tmp_path: Path) -> None:
+    need_liggghts()
+    pid = _lateral_ratio(tmp_path, "pid")
+    proportional = _lateral_ratio(tmp_path, "proportional")
+    assert (pid - 1.0).abs().max() < 0.08, pid.describe()
+    assert abs(pid.mean() - 1.0) < 0.02, pid.describe()
+    # the proportional law falls behind on these stiff, fast-loaded grains
+    assert (proportional - 1.0).abs().max() > 2 * (pid - 1.0).abs().max()
