@@ -135,9 +135,11 @@ keys:
         default: true
         help: >-
           bring every sample to sample.porosity (on sample.porosity_basis) before loading:
-          a sample looser than the target is consolidated again at a lower friction until
+          the grains grow with the plates still, the sample is consolidated, a sample looser
+          than the target is densified at a lower friction under the confining stress until
           it is not, then the friction is restored; a target the material cannot hold fails
-          the run with the porosity reached. false: test the sample as consolidated
+          the run with the porosity reached. false: the earlier preparation (servo plates
+          during growth), the sample tested as consolidated
       porosity_tolerance:
         unit: "1"
         gt: 0
@@ -152,8 +154,7 @@ keys:
         lt: 1
         default: 0.003
         help: >-
-          the control stops lowering the friction once the porosity is at most
-          sample.porosity plus this
+          densifying stops once the porosity is at most sample.porosity plus this
       densify_friction:
         unit: "1"
         ge: 0
@@ -273,7 +274,7 @@ parameters:
                        from: "preparation.friction if preparation.friction is not None else material.friction",
                        doc: "particle friction of growth and consolidation (restored before loading)"}
   porosity_control:   {unit: "1", level: system, from: "1 if preparation.porosity_control else 0",
-                       doc: "1: the preparation brings the sample to the target porosity (a control loop on the friction)"}
+                       doc: "1: the preparation brings the sample to the target porosity (README, Porosity control)"}
   porosity_margin:    {unit: "1", level: system, from: "2.0 if sample.porosity_basis == 'bulk' else 0.0",
                        doc: "the porosity the control holds is that of the cell less this many largest diameters along every wall"}
   porosity_aim:       {unit: "1", level: system, from: preparation.porosity_aim,
