@@ -11,7 +11,7 @@
 # - grains: density 2650 kg/m^3 (quartz), Poisson's ratio 0.3, restitution 0.5;
 # - Young's modulus 2 GPa, not quartz's 70 GPa (the usual DEM softening), but stiff enough
 #   that the mean contact overlap at 100 kPa is 0.7 % of the mean radius (at most 1 %;
-#   measured 0.71-0.72 % at h = 2 and 4, 2.4 % the largest): the grains are nearly rigid
+#   measured 0.71-0.72 % at every h, 3.2 % the largest): the grains are nearly rigid
 #   and the sample's response is its fabric's, not its softness'. The earlier 100 MPa gave
 #   4.8 % (a 20 times softer regime);
 # - contact friction 1.0: discs without rolling resistance must be rough for the loosest
