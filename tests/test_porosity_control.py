@@ -30,8 +30,9 @@ TINY = ROOT / "tests" / "campaigns" / "tiny.yaml"
 SMOKE = ROOT / "campaigns" / "smoke.yaml"
 
 #: (friction, target global porosity): two frictions, three targets, all below the loosest
-#: state these soft discs (E = 100 MPa) take at that friction (measured: global porosity
-#: 0.164-0.181 at friction 0.5 and 0.153-0.174 at 0.3, h = 1 and 2.5). A target of 0.145 at
+#: state these soft discs (E = 100 MPa) take at that friction (measured with the earlier
+#: preparation: global porosity 0.164-0.181 at friction 0.5 and 0.153-0.174 at 0.3, h = 1
+#: and 2.5; with the controlled one, 9 of 12 samples needed densifying). A target of 0.145 at
 #: 0.3 was reached at h = 1 but not by every h = 2.5 sample (about 100 particles, whose wall
 #: layer is a large share): those fail with porosity_unreachable, which is right, but it
 #: would make this test depend on the seeds.
