@@ -90,19 +90,26 @@ def test_every_sample_is_tested_at_the_target_porosity(tmp_path: Path) -> None:
     assert "porosity" in set(state["quantity"])
 
 
+def _failed_run(tmp_path: Path, name: str, **sample: float) -> tuple[Path, str]:
+    """Run the tiny campaign with the control on (and these sample keys): it must fail;
+    its FAILED.json and the reason in it."""
+    raw = yaml.safe_load(TINY.read_text())
+    raw.update(campaign=name, seeds=1)
+    raw["sample"].update(sample)
+    raw["preparation"] = {"porosity_control": True}
+    campaign = tmp_path / f"{name}.yaml"
+    campaign.write_text(yaml.safe_dump(raw))
+    result = CliRunner().invoke(app, ["run", str(campaign), "--out", str(tmp_path)])
+    assert result.exit_code != 0
+    (failed,) = (tmp_path / name / "runs").glob("*/FAILED.json")
+    return failed, json.loads(failed.read_text())["reason"]
+
+
 @pytest.mark.liggghts
 def test_a_target_looser_than_the_material_holds_fails_the_run(tmp_path: Path) -> None:
     """Friction 0.5 holds these soft discs at a bulk porosity near 0.167, not 0.2."""
     need_liggghts()
-    raw = yaml.safe_load(TINY.read_text())
-    raw.update(campaign="loose", seeds=1)
-    raw["preparation"] = {"porosity_control": True}
-    campaign = tmp_path / "loose.yaml"
-    campaign.write_text(yaml.safe_dump(raw))
-    result = CliRunner().invoke(app, ["run", str(campaign), "--out", str(tmp_path)])
-    assert result.exit_code != 0
-    (failed,) = (tmp_path / "loose" / "runs").glob("*/FAILED.json")
-    reason = json.loads(failed.read_text())["reason"]
+    failed, reason = _failed_run(tmp_path, "loose")
     assert "\n" not in reason
     match = re.match(
         r"porosity_unreachable: porosity (\S+) after consolidation at the preparation "
@@ -120,16 +127,7 @@ def test_a_target_looser_than_the_material_holds_fails_the_run(tmp_path: Path) -
 @pytest.mark.liggghts
 def test_a_target_denser_than_the_particles_pack_fails_the_run(tmp_path: Path) -> None:
     need_liggghts()
-    raw = yaml.safe_load(TINY.read_text())
-    raw.update(campaign="dense", seeds=1)
-    raw["sample"]["porosity"] = 0.12
-    raw["preparation"] = {"porosity_control": True}
-    campaign = tmp_path / "dense.yaml"
-    campaign.write_text(yaml.safe_dump(raw))
-    result = CliRunner().invoke(app, ["run", str(campaign), "--out", str(tmp_path)])
-    assert result.exit_code != 0
-    (failed,) = (tmp_path / "dense" / "runs").glob("*/FAILED.json")
-    reason = json.loads(failed.read_text())["reason"]
+    _, reason = _failed_run(tmp_path, "dense", porosity=0.12)
     assert reason.startswith("porosity_unreachable: porosity "), reason
     assert "above the target 0.12" in reason, reason
     assert np.isfinite(float(reason.split()[2]))

@@ -10,7 +10,7 @@ from __future__ import annotations
 import math
 from typing import Any
 
-from cgscale.packing import default_growth_ratio
+from cgscale.packing import DEFAULT_LOOSE_FRACTION, default_growth_ratio
 from cgscale.physics import rayleigh_time, wave_speed
 
 
@@ -40,17 +40,22 @@ def growth_ratio(porosity: float) -> float:
 
 def settle_porosity_of(porosity: float) -> float:
     """The loose porosity the fast growth of a controlled preparation ends at: 0.05 above
-    the target (halfway to the packing's 0.58 for loose targets)."""
-    return min(porosity + 0.05, 0.5 * (porosity + 0.58))
+    the target (halfway to the generated packing's porosity for loose targets)."""
+    return min(porosity + 0.05, 0.5 * (porosity + (1.0 - DEFAULT_LOOSE_FRACTION)))
+
+
+def settle_radius_ratio(porosity: float) -> float:
+    """Radius at the end of the fast growth over the final radius."""
+    return math.sqrt((1.0 - settle_porosity_of(porosity)) / (1.0 - porosity))
 
 
 def settle_time(sample: Any, material: Any, loading: Any) -> float:
     """The slow growth from settle_porosity_of(porosity) to the target: the mean radius's
     change over half the servo speed limit sigma_c / sqrt(rho E) (two growing neighbours
     close at most at that speed, an impact stress rho c v of at most sigma_c)."""
-    ratio = math.sqrt((1.0 - settle_porosity_of(sample.porosity)) / (1.0 - sample.porosity))
-    change = radius_mean(sample.radius) * (1.0 - ratio)
-    speed = loading.confining_stress / math.sqrt(material.density * contact_modulus(material, sample))
+    change = radius_mean(sample.radius) * (1.0 - settle_radius_ratio(sample.porosity))
+    modulus = contact_modulus(material, sample)
+    speed = loading.confining_stress / math.sqrt(material.density * modulus)
     return change / (0.5 * speed)
 
 

@@ -284,7 +284,7 @@ parameters:
   settle_porosity:    {unit: "1", level: system, from: "settle_porosity_of(sample.porosity)",
                        doc: "porosity control: the fast growth ends at this loose porosity, the slow one at the target"}
   growth_ratio_settle: {unit: "1", level: particle,
-                       from: "growth_ratio(sample.porosity) * sqrt((1 - settle_porosity_of(sample.porosity)) / (1 - sample.porosity))",
+                       from: "growth_ratio(sample.porosity) * settle_radius_ratio(sample.porosity)",
                        doc: "radius at the end of the fast growth over the packing's"}
   settle_duration:    {quantity: time, level: particle,
                        from: "settle_time(sample, material, loading) if preparation.porosity_control else 0.0",
