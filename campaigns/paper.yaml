@@ -35,6 +35,13 @@
 #   stiff samples the residual vibration decays slowly (rms 0.08-0.2 m/s for the last 40 %
 #   of a consolidation at 0.01), and waiting for it would make the preparation longer than
 #   the loading; `state.md` records the ratio each sample was tested at;
+# - lateral walls in loading: `lateral_servo: pid` (speed limit 4 rate W, integral gain
+#   c / (3 W)). The proportional servo, limited to sigma_c / sqrt(rho E) = 0.043 m/s, is
+#   too slow for these stiff, dilating samples at 0.025 1/s: in the previous study the
+#   lateral stress rose to 1.17 / 1.27 / 1.54 sigma_c at 0.25 / 0.5 / 1 % axial strain (at
+#   every h alike), so it was not a constant-confinement test. With the PID law it stays at
+#   1.005 sigma_c on average (0.97-1.07) at h = 1, 2 and 4 (`state.md` and the curves record
+#   it per run);
 # - the gradient is fitted over the first half of the loading, as the paper's Table 3 is
 #   a gradient of the nearly linear part.
 campaign: paper
@@ -59,6 +66,7 @@ loading:
   confining_stress: 100 kPa
   axial_strain_rate: 0.025 1/s
   max_axial_strain: 0.01
+  lateral_servo: pid
 consolidation:
   kinetic_energy_tolerance: 0.1
 preparation:

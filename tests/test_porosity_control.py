@@ -131,3 +131,33 @@ def test_a_target_denser_than_the_particles_pack_fails_the_run(tmp_path: Path) -
     assert reason.startswith("porosity_unreachable: porosity "), reason
     assert "above the target 0.12" in reason, reason
     assert np.isfinite(float(reason.split()[2]))
+
+
+@pytest.mark.liggghts
+def test_a_densification_that_overshoots_the_band_fails_the_run(tmp_path: Path) -> None:
+    """At a densifying friction of 0.01 these soft discs collapse by more than a band of
+    +-0.0005 between two probes: the run fails, saying it overshot while densifying."""
+    need_liggghts()
+    raw = yaml.safe_load(TINY.read_text())
+    raw.update(campaign="overshoot", seeds=1)
+    raw["sample"].update(porosity=0.15)
+    raw["preparation"] = {
+        "porosity_control": True,
+        "porosity_tolerance": 0.0005,
+        "porosity_aim": 0.0002,
+        "densify_friction": 0.01,
+    }
+    campaign = tmp_path / "overshoot.yaml"
+    campaign.write_text(yaml.safe_dump(raw))
+    result = CliRunner().invoke(app, ["run", str(campaign), "--out", str(tmp_path)])
+    assert result.exit_code != 0
+    (failed,) = (tmp_path / "overshoot" / "runs").glob("*/FAILED.json")
+    reason = json.loads(failed.read_text())["reason"]
+    match = re.match(
+        r"porosity_off_target: porosity (\S+) after densifying at friction 0.01 overshot "
+        r"below the target 0.15 - 0.0005",
+        reason,
+    )
+    assert match, reason
+    assert float(match.group(1)) < 0.15 - 0.0005
+    assert not (failed.parent / "particles_start.dump").exists()

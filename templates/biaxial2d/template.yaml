@@ -294,7 +294,13 @@ parameters:
                        doc: "the friction a too loose sample is densified at"}
   densify_friction_floor: {quantity: friction, level: particle, from: "0.01 * material.friction",
                        when: preparation.porosity_control,
-                       doc: "the densifying friction is lowered by 30 % when the creep stalls, down to this"}
+                       doc: "the densifying friction is lowered (densify_friction_factor) when the creep stalls, down to this"}
+  densify_stall_fraction: {unit: "1", level: system, from: 0.02, when: preparation.porosity_control,
+                       doc: "a densifying probe makes progress when the porosity fell by this fraction of porosity_aim"}
+  densify_stall_probes: {unit: "1", level: system, from: 4, when: preparation.porosity_control,
+                       doc: "this many probes in a row without progress are a stall: the friction is lowered"}
+  densify_friction_factor: {unit: "1", level: system, from: 0.7, when: preparation.porosity_control,
+                       doc: "a stall multiplies the densifying friction by this"}
   probe_interval:     {quantity: time, level: system,
                        from: "0.25 * transit_time(sample.height, contact_modulus(material, sample), material.density)",
                        doc: "the porosity is probed at this interval while densifying"}
