@@ -21,14 +21,16 @@ from .conftest import ROOT, need_liggghts
 SMOKE = ROOT / "campaigns" / "smoke.yaml"
 
 
-def _lateral_ratio(tmp_path: Path, law: str) -> pd.Series:
+def _lateral_ratio(tmp_path: Path, law: str, template: str = "biaxial2d") -> pd.Series:
     raw = yaml.safe_load(SMOKE.read_text())
-    raw.update(campaign=f"servo_{law}", scale_factors=[1], seeds=1)
+    raw.update(campaign=f"servo_{law}", scale_factors=[1], seeds=1, template=template)
     raw["material"].update(youngs_modulus="2 GPa", friction=1.0)
     raw["loading"].update(axial_strain_rate="0.1 1/s", lateral_servo=law)
     raw["analysis"]["sample_counts"] = [1]
     # the paper campaign's preparation (the smoke campaign's does not converge on stiff grains)
     raw["sample"]["porosity_basis"] = "global"
+    if template == "biaxial2d_periodic":
+        raw["sample"]["porosity"] = 0.18  # no loose wall layer: the cell packs denser
     raw["preparation"] = {"porosity_control": True, "servo_speed_factor": 5}
     raw["consolidation"] = {"kinetic_energy_tolerance": 0.1}
     campaign = tmp_path / f"servo_{law}.yaml"
@@ -36,8 +38,12 @@ def _lateral_ratio(tmp_path: Path, law: str) -> pd.Series:
     result = CliRunner().invoke(app, ["run", str(campaign), "--out", str(tmp_path)])
     assert result.exit_code == 0, result.output
     (run_dir,) = (tmp_path / f"servo_{law}" / "runs").iterdir()
-    deck = (run_dir / "in.biaxial2d").read_text()
-    assert ("servo/ctrlParam 0.5 " in deck) == (law == "pid")
+    if template == "biaxial2d":
+        deck = (run_dir / "in.biaxial2d").read_text()
+        assert ("servo/ctrlParam 0.5 " in deck) == (law == "pid")
+    else:
+        deck = (run_dir / "in.biaxial2d_periodic").read_text()
+        assert ("fix e_int all ave/time" in deck) == (law == "pid")
     curve = pd.read_csv(run_dir / "curve.csv").dropna(subset=["s_left", "s_right"])
     return ((curve["s_left"] + curve["s_right"]) / 2.0e5).iloc[1:]
 
@@ -51,3 +57,15 @@ def test_pid_lateral_servo_holds_the_confining_stress(tmp_path: Path) -> None:
     assert abs(pid.mean() - 1.0) < 0.02, pid.describe()
     # the proportional law falls behind on these stiff, fast-loaded grains
     assert (proportional - 1.0).abs().max() > 2 * (pid - 1.0).abs().max()
+
+
+@pytest.mark.liggghts
+def test_pid_lateral_servo_of_the_periodic_cell(tmp_path: Path) -> None:
+    """The same PID law for the cell's x length (fix deform): measured here at 1.017 sigma_c
+    on average (0.98-1.05), the proportional law drifting up to 1.10."""
+    need_liggghts()
+    pid = _lateral_ratio(tmp_path, "pid", "biaxial2d_periodic")
+    proportional = _lateral_ratio(tmp_path, "proportional", "biaxial2d_periodic")
+    assert (pid - 1.0).abs().max() < 0.08, pid.describe()
+    assert abs(pid.mean() - 1.0) < 0.03, pid.describe()
+    assert abs(pid.mean() - 1.0) < abs(proportional.mean() - 1.0), proportional.describe()

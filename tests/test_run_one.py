@@ -391,3 +391,29 @@ def test_busy_run_dir(tmp_path: Path) -> None:
         with pytest.raises(RunBusyError):
             run_one(run_dir, liggghts=stub(tmp_path, "quiet.sh", "exit 0\n"))
     assert not (run_dir / DONE).exists()
+
+
+@pytest.mark.liggghts
+@pytest.mark.parametrize(
+    ("marker", "reason"),
+    [
+        ("run_failed porosity_unreachable: porosity 0.21", "porosity_unreachable: porosity 0.21"),
+        # a failure marker without a text: the reason quotes the marker
+        ("run_failed", "the deck stopped ('CGSCALE run_failed')"),
+    ],
+)
+def test_the_decks_failure_marker_is_the_reason(tmp_path: Path, marker: str, reason: str) -> None:
+    """A deck that says why it stopped (``completion.failure``): that is the run's reason,
+    first, before the missing completion marker."""
+    need_liggghts()
+    deck = tiny_deck(done=False) + f'print "CGSCALE {marker}"\n'
+    run_dir = make_run_dir(tmp_path, deck)
+    statepoint = json.loads((run_dir / "statepoint.json").read_text())
+    statepoint["completion"]["failure"] = "run_failed"
+    (run_dir / "statepoint.json").write_text(json.dumps(statepoint), encoding="utf-8")
+    outcome = run_one(run_dir)
+    assert outcome.status == "failed"
+    assert outcome.reason == reason
+    failed = json.loads((run_dir / "FAILED.json").read_text())
+    assert failed["reason"] == reason
+    assert any(p.startswith("incomplete: no 'CGSCALE loading_done'") for p in failed["problems"])

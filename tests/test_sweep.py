@@ -14,6 +14,7 @@ from cgscale.cli import app
 from cgscale.errors import SpecError
 from cgscale.expand import expand
 from cgscale.spec.load import load_campaign, parse_campaign
+from cgscale.spec.sweep import label
 
 from .conftest import ROOT, need_liggghts
 
@@ -134,6 +135,17 @@ def test_each_point_is_its_own_study(tmp_path: Path) -> None:
         assert (results / point["directory"] / "table3.md").is_file()
     hmax = pd.read_csv(results / "hmax.csv")
     assert hmax.columns[0] == "material.friction" and len(hmax) == 2 * 4  # points x measures
+    # every curve of every point, the swept key in front, as each point's own archive
+    curves = pd.read_csv(results / "curves.csv.gz")
+    assert list(curves.columns[:5]) == ["material.friction", "run_id", "rule", "h", "seed"]
+    for friction, group in curves.groupby("material.friction"):
+        own = pd.read_csv(
+            results / "points" / label({"material.friction": friction}) / "curves.csv.gz"
+        )
+        pd.testing.assert_frame_equal(
+            group.drop(columns="material.friction").reset_index(drop=True), own
+        )
+    assert set(curves["run_id"]) == set(samples["run_id"])
 
 
 def test_sweep_points_count_in_the_run_limit(tmp_path: Path) -> None:

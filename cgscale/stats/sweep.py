@@ -2,13 +2,14 @@
 
 Every point is reported on its own into ``results/points/<label>/`` (all the files of an
 unswept campaign, its theory values from its own h = 1 samples); the top of ``results/``
-holds every table of every point concatenated, with one column per swept key named by the
-dotted key (``material.friction``) in front, and ``summary.json`` lists the points, their
-folders and every h_max with its point.
+holds every table of every point concatenated (``curves.csv.gz`` too), with one column per
+swept key named by the dotted key (``material.friction``) in front, and ``summary.json``
+lists the points, their folders and every h_max with its point.
 """
 
 from __future__ import annotations
 
+import gzip
 import json
 from collections.abc import Callable
 from pathlib import Path
@@ -22,6 +23,8 @@ from cgscale.stats.curve import write_csv, write_text
 from cgscale.stats.errors import NothingToReport
 
 POINTS_DIR = "points"
+#: every loading curve, as an unswept campaign's (cgscale.stats.report.CURVES_ARCHIVE)
+CURVES = "curves.csv.gz"
 #: Tables set side by side across points, with the point's keys in front.
 COMBINED = (
     "samples.csv",
@@ -35,6 +38,28 @@ COMBINED = (
     "measures.csv",
     "cost.csv",
 )
+
+
+def _combined_curves(
+    summaries: list[tuple[dict[str, Any], Any, Path]], keys: list[str]
+) -> bytes | None:
+    """Every point's ``curves.csv.gz`` in one, the point's keys in front (gzip without a time
+    stamp: the same curves give the same bytes); None where no point has curves."""
+    frames = []
+    for point, _, folder in summaries:
+        path = folder / CURVES
+        if not path.is_file():
+            continue
+        frame = pd.read_csv(path)
+        for position, key in enumerate(keys):
+            frame.insert(position, key, point.get(key))
+        frames.append(frame)
+    if not frames:
+        return None
+    text = pd.concat(frames, ignore_index=True).to_csv(
+        index=False, float_format="%.12g", lineterminator="\n"
+    )
+    return gzip.compress(text.encode(), mtime=0)
 
 
 def sweep_points(index: dict[str, Any]) -> list[dict[str, Any]]:
@@ -89,6 +114,10 @@ def build_swept(
         if frames:
             write_csv(pd.concat(frames, ignore_index=True), results / name)
             files.append(results / name)
+    curves = _combined_curves(summaries, keys)
+    if curves is not None:
+        (results / CURVES).write_bytes(curves)
+        files.append(results / CURVES)
     if options.get("figures", True) and (results / "bias.csv").is_file():
         from cgscale.stats import figures as fg
 

@@ -26,8 +26,10 @@ keys:
   loading:
     keys:
       lateral_servo:
-        choices: [proportional]
-        help: the cell's lateral servo is proportional (fix deform); pid is a biaxial2d option
+        help: >-
+          the cell's lateral length in loading: proportional (speed limit sigma_c / sqrt(rho
+          E) per boundary) or pid (the walls' PID law of biaxial2d for the cell length:
+          speed limit 4 rate W per boundary, kp 0.5, ki c / (3 W))
 
 parameters:
   box_margin: null
