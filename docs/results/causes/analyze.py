@@ -1,0 +1,287 @@
+"""What causes the coarse-graining error: the signed bias and h_max of every setting.
+
+    .venv/bin/python docs/results/causes/analyze.py [--tolerance 0.05]
+
+Reads the committed per-sample gradients of every setting (each measure's ``samples.csv``):
+
+- ``size/``, ``periodic/``, ``hooke/``: the ``results/`` of ``campaigns/causes_size.yaml``,
+  ``causes_periodic.yaml`` and ``causes_hooke.yaml`` (each with the sweep points W = 2 and
+  3 m under ``points/``), copied without their run directories;
+- ``../paper/``: the paper study (W = 6 m), its h = 1, 2 and 4 samples only, so that every
+  setting is analysed over the same scale factors;
+
+and writes beside this file ``causes.csv`` (per setting, measure and h: n, the signed bias
+with its 95 % t-interval and the interval with the h = 1 reference's uncertainty, the
+spread of G_i / G_th and its N^-1/2 expectation), ``hmax.csv`` (per setting and measure:
+the slope of e = a (h - 1), h_max and h_max_lower), ``effects.csv`` (the difference in bias
+between the settings that differ in one cause only, with its interval), ``causes.md`` (the
+tables) and ``fig_causes_bias.png`` / ``.svg``. Every statistic is cgscale's
+(:mod:`cgscale.stats.bias`), applied to each setting's samples.
+"""
+
+from __future__ import annotations
+
+import argparse
+import math
+from pathlib import Path
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt
+import numpy as np
+import pandas as pd
+from scipy import stats as sps
+
+from cgscale.stats.bias import bias_table, h_max
+from cgscale.stats.campaign import Measure, Settings
+
+HERE = Path(__file__).resolve().parent
+PAPER = HERE.parent / "paper"
+SCALES = (1.0, 2.0, 4.0)
+
+#: measure -> (quantity, level, unit of the gradient), as biaxial2d declares them
+MEASURES = {
+    "average_contact_force": ("contact_force", "particle", "N"),
+    "deviator_stress": ("stress", "system", "Pa"),
+    "volumetric_strain": ("strain", "system", "1"),
+}
+#: (label, boundary, contact law, width in m, folder of its results)
+SETTINGS = [
+    (
+        "walls, Hertz, W 2 m",
+        "walls",
+        "hertz",
+        2.0,
+        HERE / "size" / "points" / "sample.height=4_m,sample.width=2_m",
+    ),
+    (
+        "walls, Hertz, W 3 m",
+        "walls",
+        "hertz",
+        3.0,
+        HERE / "size" / "points" / "sample.height=6_m,sample.width=3_m",
+    ),
+    ("walls, Hertz, W 6 m (paper study)", "walls", "hertz", 6.0, PAPER),
+    (
+        "periodic, Hertz, W 2 m",
+        "periodic",
+        "hertz",
+        2.0,
+        HERE / "periodic" / "points" / "sample.height=4_m,sample.width=2_m",
+    ),
+    (
+        "periodic, Hertz, W 3 m",
+        "periodic",
+        "hertz",
+        3.0,
+        HERE / "periodic" / "points" / "sample.height=6_m,sample.width=3_m",
+    ),
+    (
+        "walls, Hooke, W 2 m",
+        "walls",
+        "hooke",
+        2.0,
+        HERE / "hooke" / "points" / "sample.height=4_m,sample.width=2_m",
+    ),
+    (
+        "walls, Hooke, W 3 m",
+        "walls",
+        "hooke",
+        3.0,
+        HERE / "hooke" / "points" / "sample.height=6_m,sample.width=3_m",
+    ),
+]
+#: (cause, setting with it, setting without it): they differ in that cause only
+CONTRASTS = [
+    ("walls (vs periodic), W 2 m", "walls, Hertz, W 2 m", "periodic, Hertz, W 2 m"),
+    ("walls (vs periodic), W 3 m", "walls, Hertz, W 3 m", "periodic, Hertz, W 3 m"),
+    ("size W 2 m (vs 6 m)", "walls, Hertz, W 2 m", "walls, Hertz, W 6 m (paper study)"),
+    ("size W 3 m (vs 6 m)", "walls, Hertz, W 3 m", "walls, Hertz, W 6 m (paper study)"),
+    ("Hertz (vs Hooke), W 2 m", "walls, Hertz, W 2 m", "walls, Hooke, W 2 m"),
+    ("Hertz (vs Hooke), W 3 m", "walls, Hertz, W 3 m", "walls, Hooke, W 3 m"),
+]
+
+
+def samples_of(folder: Path, measure: str) -> pd.DataFrame:
+    """The setting's per-sample gradients of ``measure`` at h = 1, 2 and 4."""
+    path = folder / "measures" / measure / "samples.csv"
+    frame = pd.read_csv(path)
+    frame = frame[frame["h"].round(6).isin(SCALES)].reset_index(drop=True)
+    return frame
+
+
+def settings_for(measure: str, tolerance: float) -> Settings:
+    quantity, level, unit = MEASURES[measure]
+    return Settings(
+        (0.0, 0.005),
+        (5, 10),
+        ("exact",),
+        SCALES,
+        Measure(measure, quantity, level=level, unit=unit),
+        None,
+        tolerance,
+    )
+
+
+def _f(value: float, spec: str = "+.4f") -> str:
+    return "-" if value is None or not math.isfinite(value) else format(value, spec)
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--tolerance", type=float, default=0.05)
+    args = parser.parse_args()
+
+    bias_rows, hmax_rows = [], []
+    for label, boundary, law, width, folder in SETTINGS:
+        for measure in MEASURES:
+            samples = samples_of(folder, measure)
+            settings = settings_for(measure, args.tolerance)
+            bias = bias_table(samples, settings)
+            bias.insert(0, "setting", label)
+            bias.insert(1, "boundary", boundary)
+            bias.insert(2, "contact", law)
+            bias.insert(3, "width_m", width)
+            bias.insert(4, "measure", measure)
+            bias["porosity"] = samples.groupby("h")["porosity"].mean().reindex(bias["h"]).to_numpy()
+            bias_rows.append(bias)
+            fit = h_max(samples, settings, args.tolerance, "exact")
+            hmax_rows.append(
+                {"setting": label, "boundary": boundary, "contact": law, "width_m": width, **fit}
+            )
+    bias = pd.concat(bias_rows, ignore_index=True)
+    bias["halfwidth"] = bias["bias_hi"] - bias["bias"]
+    hmax = pd.DataFrame(hmax_rows)
+    bias.to_csv(HERE / "causes.csv", index=False, float_format="%.6g")
+    hmax.to_csv(HERE / "hmax.csv", index=False, float_format="%.6g")
+
+    # one cause at a time: the difference in bias between two settings, Welch interval
+    effects = []
+    for cause, with_, without in CONTRASTS:
+        for measure in MEASURES:
+            for h in SCALES[1:]:
+                a = bias[
+                    (bias["setting"] == with_) & (bias["measure"] == measure) & (bias["h"] == h)
+                ]
+                b = bias[
+                    (bias["setting"] == without) & (bias["measure"] == measure) & (bias["h"] == h)
+                ]
+                if a.empty or b.empty:
+                    continue
+                a, b = a.iloc[0], b.iloc[0]
+                d = float(a["bias"] - b["bias"])
+                sa, sb = float(a["bias_se_total"]), float(b["bias_se_total"])
+                se = math.hypot(sa, sb)
+                df = se**4 / (sa**4 / (a["n"] - 1) + sb**4 / (b["n"] - 1))
+                t = float(sps.t.ppf(0.975, df))
+                effects.append(
+                    {
+                        "cause": cause,
+                        "measure": measure,
+                        "h": h,
+                        "with": with_,
+                        "without": without,
+                        "bias_with": float(a["bias"]),
+                        "bias_without": float(b["bias"]),
+                        "difference": d,
+                        "difference_lo": d - t * se,
+                        "difference_hi": d + t * se,
+                    }
+                )
+    effects = pd.DataFrame(effects)
+    effects.to_csv(HERE / "effects.csv", index=False, float_format="%.6g")
+
+    lines = [
+        "# What causes the coarse-graining error: the tables",
+        "",
+        "Written by `analyze.py` from the committed samples; exact scaling, h = 1, 2, 4.",
+        "",
+    ]
+    for measure, (_, _, unit) in MEASURES.items():
+        lines += [
+            f"## Signed bias of the {measure} gradient [{unit}] (95 % intervals)",
+            "",
+            "| setting | h | n | porosity | signed bias [t-interval] | with the h = 1 "
+            "reference's uncertainty | sd of G/G_th | expected (N^-1/2) |",
+            "|---|---|---|---|---|---|---|---|",
+        ]
+        for r in bias[bias["measure"] == measure].itertuples():
+            lines.append(
+                f"| {r.setting} | {r.h:g} | {r.n} | {r.porosity:.4f} | "
+                f"{_f(r.bias)} [{_f(r.bias_lo)}, {_f(r.bias_hi)}] | "
+                f"[{_f(r.bias_total_lo)}, {_f(r.bias_total_hi)}] | "
+                f"{_f(r.ratio_sd, '.3f')} | {_f(r.ratio_sd_expected, '.3f')} |"
+            )
+        lines.append("")
+    lines += [
+        f"## h_max({args.tolerance:g}) per setting: e = a (h - 1) through the origin, "
+        "h > 1 samples",
+        "",
+        "| setting | measure | n | slope a +- se | h_max | h_max_lower | extrapolated |",
+        "|---|---|---|---|---|---|---|",
+    ]
+    for r in hmax.itertuples():
+        lines.append(
+            f"| {r.setting} | {r.measure} | {r.n} | {_f(r.slope)} +- {_f(r.slope_se, '.4f')} | "
+            f"{_f(r.h_max, '.2f')} | {_f(r.h_max_lower, '.2f')} | "
+            f"{'yes' if r.extrapolated else 'no'} |"
+        )
+    lines += [
+        "",
+        "## One cause at a time: difference in signed bias (with minus without), "
+        "95 % Welch interval",
+        "",
+        "| cause | measure | h | bias with | bias without | difference [interval] |",
+        "|---|---|---|---|---|---|",
+    ]
+    for r in effects.itertuples():
+        lines.append(
+            f"| {r.cause} | {r.measure} | {r.h:g} | {_f(r.bias_with)} | {_f(r.bias_without)} | "
+            f"{_f(r.difference)} [{_f(r.difference_lo)}, {_f(r.difference_hi)}] |"
+        )
+    (HERE / "causes.md").write_text("\n".join(lines) + "\n", encoding="utf-8")
+
+    # the figure: bias against h per setting, a panel per measure, intervals, zero line
+    fig, axes = plt.subplots(1, len(MEASURES), figsize=(13, 4.2), sharey=True)
+    for ax, (measure, (_, _, unit)) in zip(axes, MEASURES.items(), strict=True):
+        for i, (label, boundary, law, _, _) in enumerate(SETTINGS):
+            r = bias[(bias["setting"] == label) & (bias["measure"] == measure)].sort_values("h")
+            lo = np.nan_to_num((r["bias"] - r["bias_total_lo"]).to_numpy(np.float64))
+            hi = np.nan_to_num((r["bias_total_hi"] - r["bias"]).to_numpy(np.float64))
+            style = (
+                "o-"
+                if boundary == "walls" and law == "hertz"
+                else ("s--" if boundary == "periodic" else "^:")
+            )
+            ax.errorbar(
+                r["h"] + 0.03 * (i - 3),
+                r["bias"],
+                yerr=[lo, hi],
+                fmt=style,
+                capsize=3,
+                color=f"C{i}",
+                label=label,
+            )
+        ax.axhline(0.0, color="0.3", lw=0.8)
+        ax.set_xlabel("scale factor h [-]")
+        ax.set_title(f"{measure} gradient [{unit}]", fontsize=9)
+    axes[0].set_ylabel("signed bias (G - G_th) / G_th [-]")
+    axes[0].legend(fontsize=7)
+    fig.suptitle(
+        "Signed coarse-graining bias by setting (exact scaling, 95 % intervals "
+        "incl. the h = 1 reference)",
+        fontsize=10,
+    )
+    fig.tight_layout()
+    for ext in ("png", "svg"):
+        fig.savefig(
+            HERE / f"fig_causes_bias.{ext}",
+            dpi=130,
+            metadata={"Date": None} if ext == "svg" else None,
+        )
+    print("\n".join(lines))
+
+
+if __name__ == "__main__":
+    main()
