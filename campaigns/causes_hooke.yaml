@@ -1,12 +1,13 @@
 # What causes the coarse-graining error (docs/results/causes/): (c) the contact law. The
-# sizes and settings of campaigns/causes_size.yaml with the linear spring-dashpot (hooke)
-# instead of Hertz. k_n = 2.6e6 N/m at h = 1 is the secant stiffness F / delta of the Hertz
-# contact of two mean spheres (R* = 0.015 m, E* = E / (2 (1 - nu^2)) = 1.10 GPa) at the
-# paper campaign's mean overlap (0.71 % of the mean radius, delta = 2.1e-4 m):
-# 4/3 E* sqrt(R* delta) = 2.6e6 N/m, so that the mean contact carries its force at the same
-# overlap under both laws. k_t is Mindlin's ratio of it (the default), the restitution the
-# same 0.5; exact scaling scales k_n with h (a stiffness: force / length = h^2 / h), as the
-# Hertz contact's stiffness scales (E fixed, R and delta ~ h).
+# sample, settings and analysis of campaigns/causes_size.yaml (W 3 x H 6 m) with the linear
+# spring-dashpot (hooke) instead of Hertz. k_n = 2.6e6 N/m at h = 1 is the secant stiffness
+# F / delta of the Hertz contact of two mean spheres (R* = 0.015 m, E* = E / (2 (1 - nu^2))
+# = 1.10 GPa) at the paper campaign's mean overlap (0.71 % of the mean radius, delta =
+# 2.1e-4 m): 4/3 E* sqrt(R* delta) = 2.6e6 N/m, so that the mean contact carries its force at
+# the same overlap under both laws (measured: 0.77-0.80 % against 0.72 %). k_t is Mindlin's
+# ratio of it (the default), the restitution the same 0.5; exact scaling scales k_n with h (a
+# stiffness: force / length = h^2 / h), as the Hertz contact's stiffness scales (E fixed, R
+# and delta ~ h).
 campaign: causes_hooke
 template: biaxial2d
 mode: coarse_grain
@@ -39,13 +40,11 @@ preparation:
 numerics:
   timestep_fraction: 0.1
 analysis:
-  strain_window: [0.0, 0.005]
-  sample_counts: [5, 10]
+  strain_window: [0.0, 0.001]
+  series: thermo
+  sample_counts: [5, 10, 20]
   target_halfwidth: 0.01
-  max_seeds: 20
-sweep:
-  - {sample.width: 2 m, sample.height: 4 m}
-  - {sample.width: 3 m, sample.height: 6 m}
+  max_seeds: 30
 execution:
   workers: 2
   mpi_ranks: 1

@@ -1,10 +1,10 @@
-# What causes the coarse-graining error (docs/results/causes/): (a) the walls. The sizes
-# and settings of campaigns/causes_size.yaml in the wall-free periodic cell
-# (templates/biaxial2d_periodic: stresses from the pair virial, the cell lengths servo-
-# controlled, the lateral one by the same PID law as the walls). Without walls there is no
-# loose layer along them: at friction 1.0 the cell holds 0.190-0.197 at its loosest
-# (measured: 0.196 at 3 x 6 m, 0.191 and 0.194 at 1.5 x 3 m, h = 1), not the 0.2 of the
-# walled samples, whose bulk (more than 2 largest diameters from the walls) is at about
+# What causes the coarse-graining error (docs/results/causes/): (a) the walls. The sample,
+# settings and analysis of campaigns/causes_size.yaml (W 3 x H 6 m) in the wall-free
+# periodic cell (templates/biaxial2d_periodic: stresses from the pair virial, the cell
+# lengths servo-controlled, the lateral one by the same PID law as the walls). Without walls
+# there is no loose layer along them: at friction 1.0 the cell holds 0.190-0.197 at its
+# loosest (measured: 0.196 at 3 x 6 m, 0.191 and 0.194 at 1.5 x 3 m, h = 1), not the 0.2 of
+# the walled samples, whose bulk (more than 2 largest diameters from the walls) is at
 # 0.193-0.197 (docs/results/paper/state.md). The cell is tested at 0.192: a target every
 # sample can be brought to (looser ones densified), within 0.005 of the walled bulk.
 campaign: causes_periodic
@@ -38,13 +38,11 @@ preparation:
 numerics:
   timestep_fraction: 0.1
 analysis:
-  strain_window: [0.0, 0.005]
-  sample_counts: [5, 10]
+  strain_window: [0.0, 0.001]
+  series: thermo
+  sample_counts: [5, 10, 20]
   target_halfwidth: 0.01
-  max_seeds: 20
-sweep:
-  - {sample.width: 2 m, sample.height: 4 m}
-  - {sample.width: 3 m, sample.height: 6 m}
+  max_seeds: 30
 execution:
   workers: 2
   mpi_ranks: 1

@@ -1,15 +1,17 @@
 # What causes the coarse-graining error (docs/results/causes/): (b) the sample size.
 # The paper campaign's material, loading and state (campaigns/paper.yaml: E 2 GPa, friction
-# 1.0, 100 kPa, 0.025 1/s, porosity 0.2 wall to wall, PID lateral walls) in samples of width
-# 2 and 3 m at the paper's aspect H = 2 W; the paper's own 6 x 12 m is the third size
-# (docs/results/paper/, its h = 1, 2, 4 samples). At h = 4 the 2 m sample is about 8 mean
-# diameters wide (about 140 particles). A 1.5 m sample was tried first: at h = 4 (6
-# diameters, 79 particles) one of two samples could not be densified to 0.2 (it stalled at
-# 0.216: the loose wall layer is most of such a sample), and a size whose samples fail
-# selectively would bias the comparison.
+# 1.0, 100 kPa, 0.025 1/s to 1 %, porosity 0.2 wall to wall, PID lateral walls) in a sample
+# of W 3 x H 6 m, a quarter of the paper's 6 x 12 m (docs/results/paper/, whose h = 1, 2, 4
+# samples are the other size). Smaller samples cannot be held at this state: at W 2 x H 4 m
+# (h = 4: 8 mean diameters across, 140 particles) 5 of the first 10 samples at h = 4 could not
+# be densified to 0.2 (they stalled at 0.204-0.205: the loose layer along the walls is most
+# of such a sample), and a size whose samples fail selectively would bias the comparison.
+# The gradient is that of the nearly linear part, [0, 0.1 %] of axial strain, of the deck's
+# thermo series (every 0.01 %; docs/results/paper/windows.md: R^2 0.98 there, 0.71 over
+# [0, 0.5 %] where the sample flows plastically).
 # Seeds: 10, then added at each h (adaptive seeding) towards a 1 % half-width of the mean
-# signed error, at most 20: the budget of one session on 2 cores (the 1 % is out of reach
-# at h = 4 on these sizes: the spread per sample grows like N^-1/2 ~ h).
+# signed error, at most 30: the budget of one session on 2 cores (the 1 % is out of reach:
+# the spread per sample of these samples is about 10 %, growing like h).
 campaign: causes_size
 template: biaxial2d
 mode: coarse_grain
@@ -41,13 +43,11 @@ preparation:
 numerics:
   timestep_fraction: 0.1
 analysis:
-  strain_window: [0.0, 0.005]
-  sample_counts: [5, 10]
+  strain_window: [0.0, 0.001]
+  series: thermo
+  sample_counts: [5, 10, 20]
   target_halfwidth: 0.01
-  max_seeds: 20
-sweep:
-  - {sample.width: 2 m, sample.height: 4 m}
-  - {sample.width: 3 m, sample.height: 6 m}
+  max_seeds: 30
 execution:
   workers: 2
   mpi_ranks: 1

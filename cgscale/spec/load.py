@@ -357,6 +357,13 @@ def expression_scope(spec: CampaignSpec) -> dict[str, Any]:
 
 
 def _template_checks(spec: CampaignSpec, template: Template) -> tuple[Loc, str] | None:
+    series = spec.analysis.series
+    primary = next(iter(template.measures.values()), None)
+    if series is not None and primary is not None and series not in primary.series:
+        return ("analysis", "series"), (
+            f"{series!r} is not a series of the primary measure {primary.name}; "
+            f"valid: {', '.join(primary.series)}"
+        )
     scope = expression_scope(spec)
     for check in template.checks:
         try:

@@ -84,6 +84,9 @@ class AnalysisSpec(_Section):
         10,
         20,
     ]
+    series: str | None = None
+    """The series of the primary measure its gradients are taken from, alone (e.g.
+    ``thermo``); default: its first series, the next ones where the first has too few points."""
     tolerance: Annotated[Number, Field(gt=0, lt=1)] = 0.05
     """eps of h_max(eps): the largest |signed bias| of a measure still accepted."""
     target_halfwidth: Annotated[Number | None, Field(gt=0, lt=1)] = None

@@ -265,6 +265,8 @@ def settings_from(
     if not catalogue:
         raise StatsError(where, "the runs declare no measures (the template's measures:)")
     name = measure or next(iter(catalogue))
+    if series is None and measure is None:  # the campaign's choice, for its primary measure
+        series = analysis.get("series")
     if name not in catalogue:
         raise StatsError(
             "measure", f"the runs' template has no measure {name!r}; valid: {', '.join(catalogue)}"

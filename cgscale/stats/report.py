@@ -490,7 +490,7 @@ def _build_report(
             measure=name,
             window=window,
             sample_counts=sample_counts,
-            series=series if name == settings.measure.name else None,
+            series=settings.series if name == settings.measure.name else None,
             measures=catalogue,
         )
         record, written, _, _, _ = _measure_files(
