@@ -392,3 +392,23 @@ def test_cli_report_errors_are_one_red_line(tmp_path: Path) -> None:
     assert "no campaign.json" in result.output and "Traceback" not in result.output
     result = CliRunner().invoke(app, ["report", str(tmp_path), "--measure", "force"])
     assert result.exit_code == 2
+
+
+def test_the_campaigns_series_is_used_alone(tiny_campaign: Path, tmp_path: Path) -> None:  # noqa: F811
+    """``analysis.series: thermo``: every gradient is the thermo series' (its own fit)."""
+    campaign = copy_campaign(tiny_campaign, tmp_path)
+    index = json.loads((campaign / "campaign.json").read_text())
+    index["spec"]["analysis"]["series"] = "thermo"
+    (campaign / "campaign.json").write_text(json.dumps(index))
+    build_report(campaign)
+    samples = results(campaign, "samples.csv")
+    assert set(samples["series"]) == {"thermo"}
+    for row in samples.itertuples(index=False):
+        curve = pd.read_csv(campaign / "runs" / row.run_id / "curve.csv")
+        inside = curve["strain"].between(WINDOW[0] - TOL, WINDOW[1] + TOL)
+        th = curve[inside & curve["fn_mean"].notna()]
+        slope, _, _ = own_fit(th["strain"].to_numpy(), th["fn_mean"].to_numpy())
+        assert row.gradient == pytest.approx(slope, rel=1e-8)
+        assert row.n_points == len(th)
+    summary = json.loads((campaign / "results" / "summary.json").read_text())
+    assert summary["force_series"] == "thermo"
