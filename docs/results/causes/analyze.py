@@ -2,21 +2,24 @@
 
     .venv/bin/python docs/results/causes/analyze.py [--tolerance 0.05]
 
-Reads the committed per-sample gradients of every setting (each measure's ``samples.csv``):
+Reads the committed loading curves of every setting (``curves.csv.gz``, and ``samples.csv``
+for the particle counts):
 
 - ``size/``, ``periodic/``, ``hooke/``: the ``results/`` of ``campaigns/causes_size.yaml``,
-  ``causes_periodic.yaml`` and ``causes_hooke.yaml`` (each with the sweep points W = 2 and
-  3 m under ``points/``), copied without their run directories;
-- ``../paper/``: the paper study (W = 6 m), its h = 1, 2 and 4 samples only, so that every
-  setting is analysed over the same scale factors;
+  ``causes_periodic.yaml`` and ``causes_hooke.yaml`` (W 3 x H 6 m), copied without their run
+  directories;
+- ``../paper/``: the paper study (W 6 x H 12 m), its h = 1, 2 and 4 samples only, so that
+  every setting is analysed over the same scale factors;
 
-and writes beside this file ``causes.csv`` (per setting, measure and h: n, the signed bias
-with its 95 % t-interval and the interval with the h = 1 reference's uncertainty, the
-spread of G_i / G_th and its N^-1/2 expectation), ``hmax.csv`` (per setting and measure:
-the slope of e = a (h - 1), h_max and h_max_lower), ``effects.csv`` (the difference in bias
-between the settings that differ in one cause only, with its interval), ``causes.md`` (the
-tables) and ``fig_causes_bias.png`` / ``.svg``. Every statistic is cgscale's
-(:mod:`cgscale.stats.bias`), applied to each setting's samples.
+fits every run's gradient of each measure over the same window and series (the nearly linear
+part, [0, 0.1 %] of axial strain, the deck's thermo series; cgscale's own fit,
+:func:`cgscale.stats.curve.fit_measure`), and writes beside this file ``causes.csv`` (per
+setting, measure and h: n, the signed bias with its 95 % t-interval and the interval with the
+h = 1 reference's uncertainty, the spread of G_i / G_th and its N^-1/2 expectation),
+``hmax.csv`` (per setting and measure: the slope of e = a (h - 1), h_max and h_max_lower),
+``effects.csv`` (the difference in bias between two settings that differ in one cause only,
+with its Welch interval), ``causes.md`` (the tables) and ``fig_causes_bias.png`` / ``.svg``.
+Every statistic is cgscale's (:mod:`cgscale.stats.bias`).
 """
 
 from __future__ import annotations
@@ -35,87 +38,66 @@ from scipy import stats as sps
 
 from cgscale.stats.bias import bias_table, h_max
 from cgscale.stats.campaign import Measure, Settings
+from cgscale.stats.curve import MeasureSpec, fit_measure
 
 HERE = Path(__file__).resolve().parent
 PAPER = HERE.parent / "paper"
 SCALES = (1.0, 2.0, 4.0)
 
-#: measure -> (quantity, level, unit of the gradient), as biaxial2d declares them
+WINDOW = (0.0, 0.001)
+SERIES = "thermo"
+#: measure -> (quantity, level, unit of the gradient, curve column of its thermo series), as
+#: biaxial2d declares them
 MEASURES = {
-    "average_contact_force": ("contact_force", "particle", "N"),
-    "deviator_stress": ("stress", "system", "Pa"),
-    "volumetric_strain": ("strain", "system", "1"),
+    "average_contact_force": ("contact_force", "particle", "N", "fn_mean"),
+    "deviator_stress": ("stress", "system", "Pa", "deviator_stress"),
+    "volumetric_strain": ("strain", "system", "1", "volumetric_strain"),
 }
+WALLS_W6 = "walls, Hertz, W 6 m (paper study)"
 #: (label, boundary, contact law, width in m, folder of its results)
 SETTINGS = [
-    (
-        "walls, Hertz, W 2 m",
-        "walls",
-        "hertz",
-        2.0,
-        HERE / "size" / "points" / "sample.height=4_m,sample.width=2_m",
-    ),
-    (
-        "walls, Hertz, W 3 m",
-        "walls",
-        "hertz",
-        3.0,
-        HERE / "size" / "points" / "sample.height=6_m,sample.width=3_m",
-    ),
-    ("walls, Hertz, W 6 m (paper study)", "walls", "hertz", 6.0, PAPER),
-    (
-        "periodic, Hertz, W 2 m",
-        "periodic",
-        "hertz",
-        2.0,
-        HERE / "periodic" / "points" / "sample.height=4_m,sample.width=2_m",
-    ),
-    (
-        "periodic, Hertz, W 3 m",
-        "periodic",
-        "hertz",
-        3.0,
-        HERE / "periodic" / "points" / "sample.height=6_m,sample.width=3_m",
-    ),
-    (
-        "walls, Hooke, W 2 m",
-        "walls",
-        "hooke",
-        2.0,
-        HERE / "hooke" / "points" / "sample.height=4_m,sample.width=2_m",
-    ),
-    (
-        "walls, Hooke, W 3 m",
-        "walls",
-        "hooke",
-        3.0,
-        HERE / "hooke" / "points" / "sample.height=6_m,sample.width=3_m",
-    ),
+    ("walls, Hertz, W 3 m", "walls", "hertz", 3.0, HERE / "size"),
+    (WALLS_W6, "walls", "hertz", 6.0, PAPER),
+    ("periodic, Hertz, W 3 m", "periodic", "hertz", 3.0, HERE / "periodic"),
+    ("walls, Hooke, W 3 m", "walls", "hooke", 3.0, HERE / "hooke"),
 ]
 #: (cause, setting with it, setting without it): they differ in that cause only
 CONTRASTS = [
-    ("walls (vs periodic), W 2 m", "walls, Hertz, W 2 m", "periodic, Hertz, W 2 m"),
-    ("walls (vs periodic), W 3 m", "walls, Hertz, W 3 m", "periodic, Hertz, W 3 m"),
-    ("size W 2 m (vs 6 m)", "walls, Hertz, W 2 m", "walls, Hertz, W 6 m (paper study)"),
-    ("size W 3 m (vs 6 m)", "walls, Hertz, W 3 m", "walls, Hertz, W 6 m (paper study)"),
-    ("Hertz (vs Hooke), W 2 m", "walls, Hertz, W 2 m", "walls, Hooke, W 2 m"),
+    ("walls (vs periodic cell), W 3 m", "walls, Hertz, W 3 m", "periodic, Hertz, W 3 m"),
+    ("small sample (W 3 m vs 6 m)", "walls, Hertz, W 3 m", WALLS_W6),
     ("Hertz (vs Hooke), W 3 m", "walls, Hertz, W 3 m", "walls, Hooke, W 3 m"),
 ]
 
 
 def samples_of(folder: Path, measure: str) -> pd.DataFrame:
-    """The setting's per-sample gradients of ``measure`` at h = 1, 2 and 4."""
-    path = folder / "measures" / measure / "samples.csv"
-    frame = pd.read_csv(path)
-    frame = frame[frame["h"].round(6).isin(SCALES)].reset_index(drop=True)
-    return frame
+    """The setting's per-run gradients of ``measure`` at h = 1, 2 and 4, over WINDOW."""
+    _, _, _, column = MEASURES[measure]
+    spec = MeasureSpec(measure, "gradient", "strain", {SERIES: column})
+    curves = pd.read_csv(folder / "curves.csv.gz")
+    curves = curves[curves["h"].round(6).isin(SCALES)]
+    state = pd.read_csv(folder / "samples.csv")[["run_id", "n_particles", "porosity"]]
+    rows = []
+    for (run_id, rule, h, seed), curve in curves.groupby(["run_id", "rule", "h", "seed"]):
+        fit = fit_measure(curve.reset_index(drop=True), spec, WINDOW, series=SERIES)
+        rows.append(
+            {
+                "run_id": run_id,
+                "rule": rule,
+                "h": float(h),
+                "seed": int(seed),
+                "gradient": fit.value,
+                "r2": fit.r2,
+                "n_points": fit.n_points,
+            }
+        )
+    return pd.DataFrame(rows).merge(state, on="run_id").sort_values(["h", "seed"])
 
 
 def settings_for(measure: str, tolerance: float) -> Settings:
-    quantity, level, unit = MEASURES[measure]
+    quantity, level, unit, _ = MEASURES[measure]
     return Settings(
-        (0.0, 0.005),
-        (5, 10),
+        WINDOW,
+        (5, 10, 20),
         ("exact",),
         SCALES,
         Measure(measure, quantity, level=level, unit=unit),
@@ -144,7 +126,9 @@ def main() -> None:
             bias.insert(2, "contact", law)
             bias.insert(3, "width_m", width)
             bias.insert(4, "measure", measure)
-            bias["porosity"] = samples.groupby("h")["porosity"].mean().reindex(bias["h"]).to_numpy()
+            by_h = samples.groupby("h")
+            bias["porosity"] = by_h["porosity"].mean().reindex(bias["h"]).to_numpy()
+            bias["r2_mean"] = by_h["r2"].mean().reindex(bias["h"]).to_numpy()
             bias_rows.append(bias)
             fit = h_max(samples, settings, args.tolerance, "exact")
             hmax_rows.append(
@@ -195,20 +179,21 @@ def main() -> None:
     lines = [
         "# What causes the coarse-graining error: the tables",
         "",
-        "Written by `analyze.py` from the committed samples; exact scaling, h = 1, 2, 4.",
+        "Written by `analyze.py` from the committed curves; exact scaling, h = 1, 2, 4; "
+        "gradients over [0, 0.1 %] of axial strain, thermo series.",
         "",
     ]
-    for measure, (_, _, unit) in MEASURES.items():
+    for measure, (_, _, unit, _) in MEASURES.items():
         lines += [
             f"## Signed bias of the {measure} gradient [{unit}] (95 % intervals)",
             "",
-            "| setting | h | n | porosity | signed bias [t-interval] | with the h = 1 "
+            "| setting | h | n | porosity | mean R^2 | signed bias [t-interval] | with the h = 1 "
             "reference's uncertainty | sd of G/G_th | expected (N^-1/2) |",
-            "|---|---|---|---|---|---|---|---|",
+            "|---|---|---|---|---|---|---|---|---|",
         ]
         for r in bias[bias["measure"] == measure].itertuples():
             lines.append(
-                f"| {r.setting} | {r.h:g} | {r.n} | {r.porosity:.4f} | "
+                f"| {r.setting} | {r.h:g} | {r.n} | {r.porosity:.4f} | {r.r2_mean:.3f} | "
                 f"{_f(r.bias)} [{_f(r.bias_lo)}, {_f(r.bias_hi)}] | "
                 f"[{_f(r.bias_total_lo)}, {_f(r.bias_total_hi)}] | "
                 f"{_f(r.ratio_sd, '.3f')} | {_f(r.ratio_sd_expected, '.3f')} |"
@@ -244,7 +229,7 @@ def main() -> None:
 
     # the figure: bias against h per setting, a panel per measure, intervals, zero line
     fig, axes = plt.subplots(1, len(MEASURES), figsize=(13, 4.2), sharey=True)
-    for ax, (measure, (_, _, unit)) in zip(axes, MEASURES.items(), strict=True):
+    for ax, (measure, (_, _, unit, _)) in zip(axes, MEASURES.items(), strict=True):
         for i, (label, boundary, law, _, _) in enumerate(SETTINGS):
             r = bias[(bias["setting"] == label) & (bias["measure"] == measure)].sort_values("h")
             lo = np.nan_to_num((r["bias"] - r["bias_total_lo"]).to_numpy(np.float64))
