@@ -42,8 +42,14 @@
 #   every h alike), so it was not a constant-confinement test. With the PID law it stays at
 #   1.005 sigma_c on average (0.97-1.07) at h = 1, 2 and 4 (`state.md` and the curves record
 #   it per run);
-# - the gradient is fitted over the first half of the loading, as the paper's Table 3 is
-#   a gradient of the nearly linear part.
+# - the gradient is fitted over the nearly linear part of the loading, as the paper's Table 3
+#   is: the first 0.1 % of axial strain, from the deck's thermo series (every 0.01 % of
+#   strain; the contact dump's exact mean, every 0.05 %, has 3 points there and agrees within
+#   1 %). Under the held confinement these loose samples flow plastically beyond about 0.1 %
+#   (stick-slip): over [0, 0.5 %], the window before, the fits' mean R^2 is 0.71, over
+#   [0, 0.1 %] 0.98 (docs/results/paper/windows.md gives both and more). The loading runs on
+#   to 1 % so that the curves show the plastic part too. Not yet quasi-static at the scale of
+#   the sample: docs/results/paper/README.md, "Caveat".
 campaign: paper
 template: biaxial2d
 mode: coarse_grain
@@ -75,7 +81,8 @@ preparation:
 numerics:
   timestep_fraction: 0.1
 analysis:
-  strain_window: [0.0, 0.005]
+  strain_window: [0.0, 0.001]
+  series: thermo
   sample_counts: [5, 10, 20]
 execution:
   workers: 2
