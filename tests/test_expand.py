@@ -35,7 +35,7 @@ def test_run_ids_are_stable_and_content_addressed(smoke, smoke_text: str) -> Non
         assert json.loads(canonical_json(plan.statepoint)) == plan.statepoint
     # an analysis or execution change does not touch the runs ...
     same = parse_campaign(
-        smoke_text.replace("workers: 2", "workers: 1").replace("0.005]", "0.004]")
+        smoke_text.replace("workers: 2", "workers: 1").replace("0.005]", "0.004]\n  series: thermo")
     )
     assert [p.run_id for p in expand(same)] == first
     # ... a physical change does, for every run
