@@ -17,6 +17,7 @@ from typing import Any
 import pandas as pd
 
 from cgscale.stats.campaign import RunEntry, Settings, is_reference
+from cgscale.stats.curve import number_or_dash
 
 RULES_COLUMNS = (
     "rule",
@@ -78,8 +79,7 @@ def rules_table(
     return frame.sort_values(["rule", "h"], kind="stable").reset_index(drop=True)
 
 
-def _fmt(value: float, spec: str) -> str:
-    return "-" if value is None or not math.isfinite(value) else format(value, spec)
+_fmt = number_or_dash
 
 
 def rules_markdown(rules: pd.DataFrame, entries: list[RunEntry], settings: Settings) -> str:

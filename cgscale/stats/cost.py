@@ -37,6 +37,7 @@ import pandas as pd
 from cgscale.scaling.engine import Level, Mode, ParameterDecl
 from cgscale.scaling.rules import get_rule
 from cgscale.stats.campaign import RunEntry, is_reference
+from cgscale.stats.curve import number_or_dash
 
 COST_COLUMNS = (
     "rule",
@@ -175,8 +176,7 @@ def cost_table(
     return frame
 
 
-def _fmt(value: float, spec: str) -> str:
-    return "-" if value is None or not math.isfinite(value) else format(value, spec)
+_fmt = number_or_dash
 
 
 def cost_markdown(cost: pd.DataFrame, planned: dict[tuple[str, float], int]) -> str:

@@ -339,6 +339,11 @@ def write_csv(frame: pd.DataFrame, path: Path) -> None:
     write_text(path, text)
 
 
+def number_or_dash(value: float | None, spec: str) -> str:
+    """``value`` formatted by ``spec``; ``-`` where it is missing or not finite (tables)."""
+    return "-" if value is None or not math.isfinite(value) else format(value, spec)
+
+
 def write_text(path: Path, text: str) -> None:
     """Write a text file through a temporary file in the same directory, then rename."""
     write_text_atomic(path, text)

@@ -50,6 +50,7 @@ from cgscale.stats.curve import (
     FLOAT_FORMAT,
     STATEPOINT_FILE,
     analysis_declarations,
+    number_or_dash,
     write_csv,
     write_curve,
     write_text,
@@ -162,7 +163,7 @@ def _records(frame: pd.DataFrame) -> list[dict[str, Any]]:
 
 
 def _fmt(value: float, spec: str = ".4E") -> str:
-    return "-" if value is None or not math.isfinite(value) else format(value, spec)
+    return number_or_dash(value, spec)
 
 
 def table3_markdown(table: pd.DataFrame, settings: cs.Settings, notes: list[str]) -> str:

@@ -25,6 +25,7 @@ Every statistic is cgscale's (:mod:`cgscale.stats.bias`).
 from __future__ import annotations
 
 import argparse
+import functools
 import math
 from pathlib import Path
 
@@ -36,9 +37,11 @@ import numpy as np
 import pandas as pd
 from scipy import stats as sps
 
+from cgscale.deck.templates import resolve_template
 from cgscale.stats.bias import bias_table, h_max
 from cgscale.stats.campaign import Measure, Settings
-from cgscale.stats.curve import MeasureSpec, fit_measure
+from cgscale.stats.curve import fit_measure, number_or_dash
+from cgscale.stats.figures import _save_png_svg as save_png_svg
 
 HERE = Path(__file__).resolve().parent
 PAPER = HERE.parent / "paper"
@@ -46,12 +49,12 @@ SCALES = (1.0, 2.0, 4.0)
 
 WINDOW = (0.0, 0.001)
 SERIES = "thermo"
-#: measure -> (quantity, level, unit of the gradient, curve column of its thermo series), as
-#: biaxial2d declares them
+#: the measures compared, as biaxial2d declares them (quantity, level, unit, series columns)
 MEASURES = {
-    "average_contact_force": ("contact_force", "particle", "N", "fn_mean"),
-    "deviator_stress": ("stress", "system", "Pa", "deviator_stress"),
-    "volumetric_strain": ("strain", "system", "1", "volumetric_strain"),
+    name: Measure.from_json(
+        name, resolve_template("biaxial2d").measures[name].to_json(), "coarse_grain"
+    )
+    for name in ("average_contact_force", "deviator_stress", "volumetric_strain")
 }
 WALLS_W6 = "walls, Hertz, W 6 m (paper study)"
 #: (label, boundary, contact law, width in m, folder of its results)
@@ -69,13 +72,19 @@ CONTRASTS = [
 ]
 
 
-def samples_of(folder: Path, measure: str) -> pd.DataFrame:
-    """The setting's per-run gradients of ``measure`` at h = 1, 2 and 4, over WINDOW."""
-    _, _, _, column = MEASURES[measure]
-    spec = MeasureSpec(measure, "gradient", "strain", {SERIES: column})
+@functools.cache
+def curves_of(folder: Path) -> tuple[pd.DataFrame, pd.DataFrame]:
+    """The setting's loading curves at h = 1, 2 and 4, and its samples' state (read once)."""
     curves = pd.read_csv(folder / "curves.csv.gz")
     curves = curves[curves["h"].round(6).isin(SCALES)]
     state = pd.read_csv(folder / "samples.csv")[["run_id", "n_particles", "porosity"]]
+    return curves, state
+
+
+def samples_of(folder: Path, measure: str) -> pd.DataFrame:
+    """The setting's per-run gradients of ``measure`` at h = 1, 2 and 4, over WINDOW."""
+    spec = MEASURES[measure].spec
+    curves, state = curves_of(folder)
     rows = []
     for (run_id, rule, h, seed), curve in curves.groupby(["run_id", "rule", "h", "seed"]):
         fit = fit_measure(curve.reset_index(drop=True), spec, WINDOW, series=SERIES)
@@ -94,20 +103,11 @@ def samples_of(folder: Path, measure: str) -> pd.DataFrame:
 
 
 def settings_for(measure: str, tolerance: float) -> Settings:
-    quantity, level, unit, _ = MEASURES[measure]
-    return Settings(
-        WINDOW,
-        (5, 10, 20),
-        ("exact",),
-        SCALES,
-        Measure(measure, quantity, level=level, unit=unit),
-        None,
-        tolerance,
-    )
+    return Settings(WINDOW, (5, 10, 20), ("exact",), SCALES, MEASURES[measure], SERIES, tolerance)
 
 
 def _f(value: float, spec: str = "+.4f") -> str:
-    return "-" if value is None or not math.isfinite(value) else format(value, spec)
+    return number_or_dash(value, spec)
 
 
 def main() -> None:
@@ -183,7 +183,7 @@ def main() -> None:
         "gradients over [0, 0.1 %] of axial strain, thermo series.",
         "",
     ]
-    for measure, (_, _, unit, _) in MEASURES.items():
+    for measure, unit in ((m.name, m.unit) for m in MEASURES.values()):
         lines += [
             f"## Signed bias of the {measure} gradient [{unit}] (95 % intervals)",
             "",
@@ -229,7 +229,9 @@ def main() -> None:
 
     # the figure: bias against h per setting, a panel per measure, intervals, zero line
     fig, axes = plt.subplots(1, len(MEASURES), figsize=(13, 4.2), sharey=True)
-    for ax, (measure, (_, _, unit, _)) in zip(axes, MEASURES.items(), strict=True):
+    for ax, (measure, unit) in zip(
+        axes, ((m.name, m.unit) for m in MEASURES.values()), strict=True
+    ):
         for i, (label, boundary, law, _, _) in enumerate(SETTINGS):
             r = bias[(bias["setting"] == label) & (bias["measure"] == measure)].sort_values("h")
             lo = np.nan_to_num((r["bias"] - r["bias_total_lo"]).to_numpy(np.float64))
@@ -259,12 +261,8 @@ def main() -> None:
         fontsize=10,
     )
     fig.tight_layout()
-    for ext in ("png", "svg"):
-        fig.savefig(
-            HERE / f"fig_causes_bias.{ext}",
-            dpi=130,
-            metadata={"Date": None} if ext == "svg" else None,
-        )
+    fig.set_dpi(130)
+    save_png_svg(fig, HERE / "fig_causes_bias.png")  # cgscale's: the same figure, the same bytes
     print("\n".join(lines))
 
 

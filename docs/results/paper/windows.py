@@ -13,19 +13,18 @@ Writes ``windows.csv`` and ``windows.md`` beside this file.
 from __future__ import annotations
 
 import argparse
-import math
 from pathlib import Path
 
 import pandas as pd
 
+from cgscale.deck.templates import resolve_template
 from cgscale.stats.bias import bias_table, h_max
 from cgscale.stats.campaign import Measure, Settings
-from cgscale.stats.curve import MeasureSpec, fit_measure
+from cgscale.stats.curve import fit_measure, number_or_dash
 from cgscale.stats.errors import StatsError
 
 HERE = Path(__file__).resolve().parent
 WINDOWS = ((0.0, 0.0005), (0.0, 0.001), (0.0, 0.002), (0.0, 0.005))
-SERIES = {"dump": "fn_mean_exact", "thermo": "fn_mean"}
 
 
 def main() -> None:
@@ -34,11 +33,14 @@ def main() -> None:
     args = parser.parse_args()
     curves = pd.read_csv(HERE / "curves.csv.gz")
     state = pd.read_csv(HERE / "samples.csv")[["run_id", "n_particles"]]
-    spec = MeasureSpec("average_contact_force", "gradient", "strain", dict(SERIES))
-    measure = Measure("average_contact_force", "contact_force", level="particle", unit="N")
+    # the measure as the paper campaign's template declares it (quantity, series, columns)
+    name = "average_contact_force"
+    decl = resolve_template("biaxial2d").measures[name].to_json()
+    measure = Measure.from_json(name, decl, "coarse_grain")
+    spec = measure.spec
     rows, table = [], []
     for window in WINDOWS:
-        for series in SERIES:
+        for series in spec.series:
             fits = []
             try:
                 fit_measure(
@@ -96,8 +98,7 @@ def main() -> None:
     table = pd.DataFrame(rows)
     table.to_csv(HERE / "windows.csv", index=False, float_format="%.6g")
 
-    def f(v: float, spec: str) -> str:
-        return "-" if not math.isfinite(v) else format(v, spec)
+    f = number_or_dash
 
     lines = [
         "# The average contact force's gradient over other strain windows",
