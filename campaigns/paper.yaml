@@ -20,7 +20,7 @@
 #   0.8 and 0.2008 / 0.2022 at 1.0 (this geometry, h = 2 / 4, this preparation): at 0.5 a
 #   porosity of 0.2 is not reachable at all (the runs fail, saying so);
 # - confining stress 100 kPa, a shallow soil's;
-# - axial strain rate 0.025 1/s to 1 % axial strain: the inertial number
+# - axial strain rate 0.025 1/s to 1.15 % axial strain: the inertial number
 #   I = rate x d x sqrt(rho / p) is 2.4e-4 at h = 1 and 9.8e-4 at h = 4 (mean diameters),
 #   at most 1e-3 everywhere (quasi-static, GDR MiDi 2004; `cgscale expand` shows it per
 #   run). The stiffer grains shorten the time step 4.5 times (Rayleigh time ~ E^-1/2), but
@@ -48,7 +48,10 @@
 #   1 %). Under the held confinement these loose samples flow plastically beyond about 0.1 %
 #   (stick-slip): over [0, 0.5 %], the window before, the fits' mean R^2 is 0.71, over
 #   [0, 0.1 %] 0.98 (docs/results/paper/windows.md gives both and more). The loading runs on
-#   to 1 % so that the curves show the plastic part too. Not yet quasi-static at the scale of
+#   to 1.15 % so that the curves show the plastic part too, and so that the loading is at
+#   least as long as the longest preparation of an h = 1 sample (at most 34,980 steps in the
+#   study to 1 %, whose loading had 31,800: 5 of its 20 h = 1 samples spent more than half
+#   their steps preparing; 1.15 % is 36,570 steps). Not yet quasi-static at the scale of
 #   the sample: docs/results/paper/README.md, "Caveat".
 campaign: paper
 template: biaxial2d
@@ -71,7 +74,7 @@ material:
 loading:
   confining_stress: 100 kPa
   axial_strain_rate: 0.025 1/s
-  max_axial_strain: 0.01
+  max_axial_strain: 0.0115
   lateral_servo: pid
 consolidation:
   kinetic_energy_tolerance: 0.1
