@@ -15,6 +15,7 @@ import yaml
 from typer.testing import CliRunner
 
 from cgscale.cli import app
+from cgscale.stats import read_curve
 
 from .conftest import ROOT, need_liggghts
 
@@ -44,7 +45,7 @@ def _lateral_ratio(tmp_path: Path, law: str, template: str = "biaxial2d") -> pd.
     else:
         deck = (run_dir / "in.biaxial2d_periodic").read_text()
         assert ("fix e_int all ave/time" in deck) == (law == "pid")
-    curve = pd.read_csv(run_dir / "curve.csv").dropna(subset=["s_left", "s_right"])
+    curve = read_curve(run_dir).dropna(subset=["s_left", "s_right"])
     return ((curve["s_left"] + curve["s_right"]) / 2.0e5).iloc[1:]
 
 

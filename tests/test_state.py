@@ -257,6 +257,6 @@ def test_a_run_without_its_particle_dump_keeps_the_report(
     assert math.isnan(samples.loc[broken.name, "porosity_global"])
     # (a bulk region can be empty: 2 largest diameters from each wall of a narrow h = 2 sample)
     assert samples.drop(index=broken.name)["porosity_global"].notna().all()
-    assert samples.loc[broken.name, "gradient"] > 0
+    assert samples.loc[broken.name, "gradient_N"] > 0
     assert any("without a recorded sample state" in n for n in summary.notes)
     assert not (broken / "state.json").exists()

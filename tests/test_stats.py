@@ -18,7 +18,7 @@ import pytest
 from typer.testing import CliRunner
 
 from cgscale.cli import app
-from cgscale.stats import StatsError, build_report
+from cgscale.stats import StatsError, build_report, read_curve
 from cgscale.stats.precision import trend
 from tests.test_parse_dump import plain_frames, tiny_campaign  # noqa: F401  (fixture)
 
@@ -66,7 +66,7 @@ def own_fit(x: np.ndarray, y: np.ndarray) -> tuple[float, float, float]:
 
 def test_curve_exact_mean_matches_the_raw_dump(reported: Path) -> None:
     for run_dir in sorted((reported / "runs").iterdir()):
-        curve = pd.read_csv(run_dir / "curve.csv")
+        curve = read_curve(run_dir)
         dumped = curve[curve["fn_mean_exact"].notna()].set_index("step")
         frames = plain_frames(run_dir / "contacts.dump", "NUMBER OF ENTRIES")
         assert len(dumped) == len(frames)
@@ -95,7 +95,7 @@ def test_curve_thermo_rows_are_the_loading_rows_without_boundary(reported: Path)
     from cgscale.parse import read_log
 
     run_dir = sorted((reported / "runs").iterdir())[0]
-    curve = pd.read_csv(run_dir / "curve.csv")
+    curve = read_curve(run_dir)
     log = read_log(run_dir / "log.liggghts")
     loading = log[(log["phase"] == 3) & ~log["boundary"]]
     thermo = curve[curve["fn_mean"].notna()]
@@ -121,22 +121,22 @@ def test_samples_recomputed_from_curves(reported: Path) -> None:
     for row in samples.itertuples(index=False):
         plan = plans[row.run_id]
         assert (row.h, row.seed, row.rule) == (plan["factor"], plan["seed"], plan["rule"])
-        curve = pd.read_csv(reported / "runs" / row.run_id / "curve.csv")
+        curve = read_curve(reported / "runs" / row.run_id)
         inside = curve["strain"].between(WINDOW[0] - TOL, WINDOW[1] + TOL)
         pts = curve[inside & curve["fn_mean_exact"].notna()]
         slope, se, r2 = own_fit(pts["strain"].to_numpy(), pts["fn_mean_exact"].to_numpy())
         assert row.series == "dump" and row.n_points == len(pts) >= 3
-        assert row.gradient == pytest.approx(slope, rel=1e-8)
-        assert row.gradient_se == pytest.approx(se, rel=1e-6)
+        assert row.gradient_N == pytest.approx(slope, rel=1e-8)
+        assert row.gradient_se_N == pytest.approx(se, rel=1e-6)
         assert row.r2 == pytest.approx(r2, rel=1e-8)
         th = curve[inside & curve["fn_mean"].notna()]
         thermo_slope, _, _ = own_fit(th["strain"].to_numpy(), th["fn_mean"].to_numpy())
-        assert row.gradient_thermo == pytest.approx(thermo_slope, rel=1e-8)
+        assert row.gradient_thermo_N == pytest.approx(thermo_slope, rel=1e-8)
         done = json.loads((reported / "runs" / row.run_id / "DONE.json").read_text())
         assert row.wall_s == pytest.approx(done["wall_s"])
         sp = json.loads((reported / "runs" / row.run_id / "statepoint.json").read_text())
         assert row.n_particles == sp["n_particles"]
-        assert row.gradient > 0
+        assert row.gradient_N > 0
 
 
 def test_curves_archive_holds_every_used_curve(reported: Path) -> None:
@@ -159,21 +159,66 @@ def test_curves_archive_holds_every_used_curve(reported: Path) -> None:
     }
 
 
+def test_csv_column_names_carry_their_units(reported: Path) -> None:
+    """Dimensional columns end in their SI unit (``gradient_N``, ``s_left_Pa``); strains,
+    counts and errors are bare; measures.csv, whose rows mix measures, has a unit column."""
+    from cgscale.scaling.quantities import quantity
+    from cgscale.units import Dimension
+
+    run_dir = sorted((reported / "runs").iterdir())[0]
+    on_disk = pd.read_csv(run_dir / "curve.csv")
+    assert list(on_disk.columns) == [
+        "step", "strain", "fn_mean_N", "fn_2d_N_per_m", "s_left_Pa", "s_right_Pa", "s_top_Pa",
+        "s_bot_Pa", "n_contacts", "fn_mean_exact_N", "fn_2d_exact_N_per_m", "n_contacts_exact",
+        "deviator_stress_Pa", "volumetric_strain",
+    ]  # fmt: skip
+    # each unit has the dimension of the thermo quantity the column is taken from
+    for column, q, plane in (("fn_2d", "contact_force", True), ("s_top", "stress", False)):
+        unit = next(c for c in on_disk.columns if c.startswith(column + "_"))[len(column) + 1 :]
+        expected = quantity(q).dimension_in(plane)
+        assert Dimension.of_unit(unit.replace("_per_", "/")) == expected
+    bare = read_curve(run_dir)
+    assert "fn_mean" in bare.columns and "fn_mean_N" not in bare.columns
+    np.testing.assert_array_equal(bare.to_numpy(float), on_disk.to_numpy(float))
+
+    samples = results(reported, "samples.csv")
+    assert {"gradient_N", "gradient_se_N", "gradient_thermo_N", "wall_s", "porosity"} <= set(
+        samples.columns
+    )
+    assert "gradient" not in samples.columns
+    for name in ("table3.csv", "errors.csv", "rules.csv", "bias.csv"):
+        assert "theory_N" in results(reported, name).columns, name
+    per_measure = reported / "results" / "measures"
+    stress = pd.read_csv(per_measure / "deviator_stress" / "samples.csv")
+    assert "gradient_Pa" in stress.columns
+    dilatancy = pd.read_csv(per_measure / "volumetric_strain" / "samples.csv")
+    assert "gradient" in dilatancy.columns  # a strain against a strain: dimensionless
+    overview = results(reported, "measures.csv")
+    assert dict(zip(overview["measure"], overview["unit"], strict=False)) == {
+        "average_contact_force": "N",
+        "average_contact_force_2d": "N/m",
+        "deviator_stress": "Pa",
+        "volumetric_strain": "1",
+    }
+
+
 def test_table3_recomputed_from_samples(reported: Path) -> None:
     samples = results(reported, "samples.csv")
     table = results(reported, "table3.csv")
-    ref = samples[samples["h"] == 1]["gradient"].mean()
+    ref = samples[samples["h"] == 1]["gradient_N"].mean()
     assert len(table) == 2
     for row in table.to_dict("records"):
         group = samples[samples["h"] == row["h"]].sort_values("seed")
         assert row["measure"] == "average_contact_force"
         assert (row["quantity"], row["convention"], row["factor"]) == ("contact_force", "3D", "h^2")
         assert row["lambda_F"] == row["h"] ** 2
-        assert row["theory"] == pytest.approx(row["h"] ** 2 * ref, rel=1e-10)
+        assert row["theory_N"] == pytest.approx(row["h"] ** 2 * ref, rel=1e-10)
         assert row["n_samples"] == len(group) == 3
         for n in COUNTS:
             assert row[f"used_n{n}"] == min(n, len(group))
-            assert row[f"mean_n{n}"] == pytest.approx(group.head(n)["gradient"].mean(), rel=1e-10)
+            assert row[f"mean_n{n}_N"] == pytest.approx(
+                group.head(n)["gradient_N"].mean(), rel=1e-10
+            )
     md = (reported / "results" / "table3.md").read_text()
     assert "average_contact_force, contact_force, 3D, h^2" in md
     assert "(3 of 5)" in md and "(3 of 20)" in md
@@ -182,9 +227,9 @@ def test_table3_recomputed_from_samples(reported: Path) -> None:
 def test_errors_recomputed_from_samples(reported: Path) -> None:
     samples = results(reported, "samples.csv")
     errors = results(reported, "errors.csv")
-    ref = samples[samples["h"] == 1]["gradient"].mean()
+    ref = samples[samples["h"] == 1]["gradient_N"].mean()
     theory = samples["h"] ** 2 * ref
-    per_sample = (theory - samples["gradient"]).abs() / theory
+    per_sample = (theory - samples["gradient_N"]).abs() / theory
     np.testing.assert_allclose(samples["rel_error"], per_sample, rtol=1e-9)
     assert len(errors) == 2 * len(COUNTS)
     for row in errors.to_dict("records"):
@@ -194,9 +239,9 @@ def test_errors_recomputed_from_samples(reported: Path) -> None:
         assert bool(row["reference"]) == (row["h"] == 1)
         assert row["mean_err"] == pytest.approx(first["err"].mean(), rel=1e-9)
         assert row["var_err"] == pytest.approx(first["err"].var(ddof=1), rel=1e-8)
-        mean_g = first["gradient"].mean()
+        mean_g = first["gradient_N"].mean()
         assert row["err_of_mean"] == pytest.approx(
-            abs(row["theory"] - mean_g) / row["theory"], rel=1e-8, abs=1e-12
+            abs(row["theory_N"] - mean_g) / row["theory_N"], rel=1e-8, abs=1e-12
         )
         assert row["err_of_mean"] <= row["mean_err"] + 1e-12
         eps = 1e-9 * first["err"].max()  # the CSV's 12 significant digits
@@ -254,7 +299,7 @@ def test_summary_holds_the_same_numbers_and_provenance(reported: Path) -> None:
     ).read_bytes()
     by_id = {s["run_id"]: s for s in summary["samples"]}
     for row in samples.itertuples(index=False):
-        assert by_id[row.run_id]["gradient"] == pytest.approx(row.gradient, rel=1e-11)
+        assert by_id[row.run_id]["gradient"] == pytest.approx(row.gradient_N, rel=1e-11)
     errors = results(reported, "errors.csv")
     assert [e["mean_err"] for e in summary["errors"]] == pytest.approx(
         errors["mean_err"].tolist(), rel=1e-11
@@ -294,7 +339,7 @@ def test_missing_h1_gives_no_theory(tiny_campaign: Path, tmp_path: Path) -> None
     assert {e.run_id for e in summary.excluded} == set(h1)
     assert {e.status for e in summary.excluded} == {"pending"}
     table = results(campaign, "table3.csv")
-    assert table["theory"].isna().all() and len(table) == 2
+    assert table["theory_N"].isna().all() and len(table) == 2
     assert table.loc[table["h"] == 1, "n_samples"].item() == 0
     assert len(results(campaign, "errors.csv")) == 0
     assert results(campaign, "samples.csv")["rel_error"].isna().all()
@@ -376,8 +421,8 @@ def test_cli_report_and_2d_measure(tiny_campaign: Path, tmp_path: Path) -> None:
     table = results(campaign, "table3.csv")
     samples = results(campaign, "samples.csv")
     assert set(table["factor"]) == {"h"} and set(table["convention"]) == {"2D"}
-    ref = samples[samples["h"] == 1]["gradient"].mean()
-    np.testing.assert_allclose(table["theory"], table["h"] * ref, rtol=1e-10)
+    ref = samples[samples["h"] == 1]["gradient_N_per_m"].mean()
+    np.testing.assert_allclose(table["theory_N_per_m"], table["h"] * ref, rtol=1e-10)
     # F_2d = F / t with t = 2 r_max ~ h: the relative errors are those of the 3D measure
     np.testing.assert_allclose(
         results(campaign, "errors.csv")["mean_err"], errors_3d["mean_err"], rtol=1e-6
@@ -404,11 +449,11 @@ def test_the_campaigns_series_is_used_alone(tiny_campaign: Path, tmp_path: Path)
     samples = results(campaign, "samples.csv")
     assert set(samples["series"]) == {"thermo"}
     for row in samples.itertuples(index=False):
-        curve = pd.read_csv(campaign / "runs" / row.run_id / "curve.csv")
+        curve = read_curve(campaign / "runs" / row.run_id)
         inside = curve["strain"].between(WINDOW[0] - TOL, WINDOW[1] + TOL)
         th = curve[inside & curve["fn_mean"].notna()]
         slope, _, _ = own_fit(th["strain"].to_numpy(), th["fn_mean"].to_numpy())
-        assert row.gradient == pytest.approx(slope, rel=1e-8)
+        assert row.gradient_N == pytest.approx(slope, rel=1e-8)
         assert row.n_points == len(th)
     summary = json.loads((campaign / "results" / "summary.json").read_text())
     assert summary["force_series"] == "thermo"

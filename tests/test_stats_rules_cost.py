@@ -142,24 +142,24 @@ def test_rules_csv_recomputed_from_samples(reported: Path) -> None:
     ]
     for row in rules.to_dict("records"):
         of_rule = samples[samples["rule"] == row["rule"]]
-        ref = of_rule[of_rule["h"] == 1.0]["gradient"].mean()
+        ref = of_rule[of_rule["h"] == 1.0]["gradient_N"].mean()
         lam = row["h"] ** FORCE_EXPONENT[row["rule"]]
         theory = lam * ref
         group = of_rule[of_rule["h"] == row["h"]].sort_values("seed").head(LARGEST_N)
-        err = (theory - group["gradient"]).abs() / theory
+        err = (theory - group["gradient_N"]).abs() / theory
         assert row["lambda_F"] == pytest.approx(lam, rel=1e-10)
         assert row["factor"] == f"h^{FORCE_EXPONENT[row['rule']]}"
-        assert row["theory"] == pytest.approx(theory, rel=1e-10)
+        assert row["theory_N"] == pytest.approx(theory, rel=1e-10)
         assert (row["n"], row["n_used"], row["n_planned"], row["n_excluded"]) == (20, 2, 2, 0)
         assert bool(row["reference"]) == (row["h"] == 1.0)
-        assert row["mean_gradient"] == pytest.approx(group["gradient"].mean(), rel=1e-10)
+        assert row["mean_gradient_N"] == pytest.approx(group["gradient_N"].mean(), rel=1e-10)
         assert row["mean_err"] == pytest.approx(err.mean(), rel=1e-9)
         assert row["var_err"] == pytest.approx(err.var(ddof=1), rel=1e-8)
         eps = 1e-9 * err.max()
         assert err.min() - eps <= row["ci_lo"] <= row["mean_err"] <= row["ci_hi"]
         assert row["ci_hi"] <= err.max() + eps
     # at h = 1 every rule runs the same deck (every factor is 1): the same gradients
-    ref = rules[rules["h"] == 1.0].set_index("rule")["reference_mean"]
+    ref = rules[rules["h"] == 1.0].set_index("rule")["reference_mean_N"]
     assert ref["sakai_cgm"] == pytest.approx(ref["exact"], rel=1e-6)
     md = (reported / "results" / "rules.md").read_text()
     assert "| sakai_cgm | 2 | 8 (h^3) |" in md and "| exact | 2 | 4 (h^2) |" in md
@@ -259,7 +259,7 @@ def test_failed_rule_runs_are_listed_and_the_others_compared(
     rules = results(campaign, "rules.csv").set_index(["rule", "h"])
     bad = rules.loc[("sakai_cgm", 2.0)]
     assert (bad["n_planned"], bad["n_samples"], bad["n_excluded"], bad["n_used"]) == (2, 0, 2, 0)
-    assert math.isnan(bad["mean_err"]) and math.isnan(bad["mean_gradient"])
+    assert math.isnan(bad["mean_err"]) and math.isnan(bad["mean_gradient_N"])
     assert not math.isnan(rules.loc[("exact", 2.0), "mean_err"])
     assert rules.loc[("sakai_cgm", 1.0), "n_samples"] == 2
     md = (campaign / "results" / "rules.md").read_text()

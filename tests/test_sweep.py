@@ -116,11 +116,11 @@ def test_each_point_is_its_own_study(tmp_path: Path) -> None:
     assert list(samples.columns[:1]) == ["material.friction"]
     assert set(samples["material.friction"]) == {0.3, 0.6}
     for friction, group in samples.groupby("material.friction"):
-        reference = group[group["h"] == 1]["gradient"].mean()
+        reference = group[group["h"] == 1]["gradient_N"].mean()
         rows = table[table["material.friction"] == friction].set_index("h")
-        assert rows.loc[1.0, "theory"] == pytest.approx(reference, rel=1e-10)
-        assert rows.loc[2.0, "theory"] == pytest.approx(4.0 * reference, rel=1e-10)
-    means = samples[samples.h == 1].groupby("material.friction")["gradient"].mean()
+        assert rows.loc[1.0, "theory_N"] == pytest.approx(reference, rel=1e-10)
+        assert rows.loc[2.0, "theory_N"] == pytest.approx(4.0 * reference, rel=1e-10)
+    means = samples[samples.h == 1].groupby("material.friction")["gradient_N"].mean()
     assert means[0.3] != pytest.approx(means[0.6], rel=1e-6)  # two different references
     summary = json.loads((results / "summary.json").read_text())
     assert [p["point"] for p in summary["points"]] == [

@@ -21,6 +21,7 @@ from cgscale.deck.render import render_campaign
 from cgscale.deck.templates import load_template, resolve_template
 from cgscale.errors import SpecError, TemplateError
 from cgscale.spec.load import load_campaign, parse_campaign
+from cgscale.stats import read_curve
 
 from .conftest import ROOT, need_liggghts
 
@@ -277,9 +278,9 @@ def test_a_copied_renamed_edited_template_runs_by_relative_path(tmp_path: Path) 
     samples = pd.read_csv(root / "results" / "measures" / "axial_stress_at_end" / "samples.csv")
     assert len(samples) == 4
     for row in samples.itertuples():
-        curve = pd.read_csv(root / "runs" / row.run_id / "curve.csv")
+        curve = read_curve(root / "runs" / row.run_id)
         curve = curve.dropna(subset=["s_top"]).sort_values("strain")
-        assert row.gradient == pytest.approx(np.interp(0.005, curve.strain, curve.s_top))
+        assert row.gradient_Pa == pytest.approx(np.interp(0.005, curve.strain, curve.s_top))
     table = pd.read_csv(root / "results" / "measures" / "axial_stress_at_end" / "table3.csv")
     assert set(table["lambda_F"]) == {1.0}  # system level in coarse_grain: kept
 
@@ -321,8 +322,8 @@ def test_hooke_rules_differ_in_deck_and_gradient(tmp_path: Path) -> None:
     assert decks[("exact", 2.0)] != decks[("sakai_cgm", 2.0)]
     samples = pd.read_csv(root / "results" / "samples.csv").set_index(["rule", "h"])
     g_exact, g_sakai = (
-        samples.loc[("exact", 2.0), "gradient"],
-        samples.loc[("sakai_cgm", 2.0), "gradient"],
+        samples.loc[("exact", 2.0), "gradient_N"],
+        samples.loc[("sakai_cgm", 2.0), "gradient_N"],
     )
     assert not math.isclose(g_exact, g_sakai, rel_tol=1e-3)
     # the linear law's stiffness kept under sakai_cgm: a softer system than exact's
@@ -346,7 +347,7 @@ def test_periodic_cell_holds_the_lateral_stress(tmp_path: Path) -> None:
     result = CliRunner().invoke(app, ["run", str(campaign), "--out", str(tmp_path)])
     assert result.exit_code == 0, result.output
     for run in rendered:
-        curve = pd.read_csv(run.run_dir / "curve.csv").dropna(subset=["s_left"])
+        curve = read_curve(run.run_dir).dropna(subset=["s_left"])
         assert len(curve) >= 50
         assert (curve["s_left"] / 1e5 - 1).abs().max() < 0.02  # lateral held within 2 %
         assert curve["s_top"].iloc[-1] > 1.1e5  # loaded axially

@@ -38,6 +38,7 @@ from cgscale.layout import STATEPOINT, load_statepoint
 from cgscale.parse import read_log
 from cgscale.parse.dump import read_dump_local
 from cgscale.parse.log import BOUNDARY_COLUMN, iter_markers
+from cgscale.stats.columns import curve_units, with_units, without_units
 from cgscale.stats.errors import StatsError
 
 CURVE_FILE = "curve.csv"
@@ -355,16 +356,23 @@ def write_curve(run_dir: str | Path, curve: pd.DataFrame | None = None) -> Path:
     if curve is None:
         curve = build_curve(run_dir)
     path = run_dir / CURVE_FILE
-    write_csv(curve, path)
+    write_csv(with_units(curve, curve_units(analysis_declarations(run_dir))), path)
     return path
 
 
 def read_curve(path: str | Path) -> pd.DataFrame:
-    """A ``curve.csv`` back as a DataFrame (a run directory or the file itself)."""
+    """A ``curve.csv`` back as a DataFrame (a run directory or the file itself), its columns
+    by the bare names the template declares (``fn_mean``, as its measures' series name them;
+    the file names them with their units, ``fn_mean_N``)."""
     path = Path(path)
     if path.is_dir():
         path = path / CURVE_FILE
     try:
-        return pd.read_csv(path, dtype={"step": np.int64})
+        frame = pd.read_csv(path, dtype={"step": np.int64})
     except FileNotFoundError:
         raise StatsError(path, "missing; `cgscale report` writes it") from None
+    try:
+        units = curve_units(analysis_declarations(path.parent))
+    except CgscaleError:  # a curve without its run directory: as written
+        return frame
+    return without_units(frame, units)

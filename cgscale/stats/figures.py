@@ -248,7 +248,7 @@ def fig4_force_strain(
                     )
                 ax.axvspan(*settings.window, color="0.9", zorder=0)
                 ax.set_title(f"{rule}, h = {h:g} ({len(group)} samples)")
-                ax.set_xlabel(_x(settings).replace("_", " "))
+                ax.set_xlabel(_x(settings).replace("_", " ") + " [-]")
                 if j == 0:
                     ax.set_ylabel(f"{settings.measure.name} [{unit}]")
         fig.tight_layout()
@@ -314,8 +314,8 @@ def fig5_error_vs_scale(
                 )
             note = "" if not used or used == [n] else f" (used {', '.join(map(str, used))})"
             ax.set_title(f"n = {n}{note}")
-            ax.set_xlabel("scale factor h")
-            ax.set_ylabel("mean relative error")
+            ax.set_xlabel("scale factor h [-]")
+            ax.set_ylabel("mean relative error [-]")
             if len(rows):
                 ax.legend(fontsize=7)
         fig.tight_layout()
@@ -341,8 +341,8 @@ def fig6_variance_vs_scale(errors: pd.DataFrame, settings: Settings, path: Path)
                     fontsize=8,
                 )
             ax.set_title(f"n = {n}")
-            ax.set_xlabel("scale factor h")
-            ax.set_ylabel("variance of relative error")
+            ax.set_xlabel("scale factor h [-]")
+            ax.set_ylabel("variance of relative error [-]")
             if len(rows):
                 ax.legend(fontsize=7)
         fig.tight_layout()
@@ -420,8 +420,8 @@ def fig_rules_error_vs_scale(rules: pd.DataFrame, settings: Settings, path: Path
             f"(open: h = 1 scatter; n <= {n})",
             fontsize=8,
         )
-        ax.set_xlabel("scale factor h")
-        ax.set_ylabel("mean relative error (95 % CI)")
+        ax.set_xlabel("scale factor h [-]")
+        ax.set_ylabel("mean relative error, 95 % CI [-]")
         if len(rows):
             ax.legend(fontsize=7)
         fig.tight_layout()
@@ -554,7 +554,7 @@ def fig_cost_vs_scale(cost: pd.DataFrame, path: Path) -> Path:
             ax.text(0.5, 0.5, "no finished runs", transform=ax.transAxes, ha="center")
         mode = str(cost["mode"].iloc[0]) if len(cost) else ""
         ax.set_title(f"cost per run vs scale factor ({mode})", fontsize=8)
-        ax.set_xlabel("scale factor h")
+        ax.set_xlabel("scale factor h [-]")
         ax.set_ylabel("wall time per run [s]")
         fig.tight_layout()
         return _save(fig, path)

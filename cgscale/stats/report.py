@@ -44,6 +44,7 @@ from cgscale.stats.bias import (
     signed_errors,
 )
 from cgscale.stats.bias import h_max as hmax_fit
+from cgscale.stats.columns import curve_units, gradient_unit, with_gradient_units, with_units
 from cgscale.stats.compare import rules_markdown, rules_table
 from cgscale.stats.cost import COST_READING, cost_markdown, cost_table
 from cgscale.stats.curve import (
@@ -62,11 +63,13 @@ from cgscale.stats.sweep import build_swept, sweep_points
 
 RESULTS_DIR = "results"
 MEASURES_DIR = "measures"
-#: Columns of ``measures.csv``: every measure's error of the mean per rule and h.
+#: Columns of ``measures.csv``: every measure's error of the mean per rule and h; ``unit`` is
+#: the unit of its ``theory`` and ``mean`` (the gradient's, which differs between measures).
 MEASURES_COLUMNS = (
     "measure",
     "quantity",
     "level",
+    "unit",
     "rule",
     "h",
     "n",
@@ -118,9 +121,12 @@ class ReportSummary:
 CURVES_ARCHIVE = "curves.csv.gz"
 
 
-def curves_archive(samples: pd.DataFrame, curves: dict[str, pd.DataFrame]) -> bytes:
+def curves_archive(
+    samples: pd.DataFrame, curves: dict[str, pd.DataFrame], units: dict[str, str] | None = None
+) -> bytes:
     """The loading curve of every sample of ``samples``, one CSV with its ``run_id``, ``rule``,
-    ``h`` and ``seed`` (and swept keys) first, rows in the order of ``samples.csv``;
+    ``h`` and ``seed`` (and swept keys) first, rows in the order of ``samples.csv``, curve
+    columns named with their ``units`` (:func:`cgscale.stats.columns.curve_units`);
     gzip-compressed with a zero time stamp, so that the same curves give the same bytes."""
     keys = [c for c in ("run_id", "rule", "h", "seed") if c in samples.columns]
     keys += [c for c in samples.columns if "." in c]  # swept keys (dotted), if any
@@ -132,6 +138,7 @@ def curves_archive(samples: pd.DataFrame, curves: dict[str, pd.DataFrame]) -> by
         head = pd.DataFrame({k: [row[k]] * len(curve) for k in keys})
         frames.append(pd.concat([head, curve.reset_index(drop=True)], axis=1))
     table = pd.concat(frames, ignore_index=True) if frames else pd.DataFrame(columns=keys)
+    table = with_units(table, units or {})
     text = table.to_csv(index=False, float_format="%.12g", lineterminator="\n")
     return gzip.compress(text.encode(), mtime=0)
 
@@ -229,6 +236,7 @@ def measures_table(per_measure: dict[str, Any]) -> pd.DataFrame:
                     "measure": name,
                     "quantity": record["quantity"],
                     "level": record["level"],
+                    "unit": gradient_unit(record["unit"]) or "1",
                     "rule": e["rule"],
                     "h": e["h"],
                     "n": e["n"],
@@ -335,7 +343,7 @@ def _measure_files(
         ("rules.csv", rules),
         ("bias.csv", bias),
     ):
-        write_csv(frame, out / name)
+        write_csv(with_gradient_units(frame, gradient_unit(settings.measure.unit)), out / name)
         files.append(out / name)
     for name, text in (
         ("table3.md", table3_markdown(table, settings, notes)),
@@ -468,7 +476,10 @@ def _build_report(
         raise NothingToReport(campaign_dir, [e.status for e in analysed])
     for run_id, curve in curves.items():
         write_curve(campaign_dir / "runs" / run_id, curve)
-    write_bytes(results / CURVES_ARCHIVE, curves_archive(samples, curves))
+    units = curve_units(
+        analysis_declarations(campaign_dir / "runs" / str(samples["run_id"].iloc[0]))
+    )
+    write_bytes(results / CURVES_ARCHIVE, curves_archive(samples, curves, units))
     files.append(results / CURVES_ARCHIVE)
     for run_id, state in states.items():
         if "error" not in state:

@@ -40,6 +40,7 @@ from scipy import stats as sps
 from cgscale.deck.templates import resolve_template
 from cgscale.stats.bias import bias_table, h_max
 from cgscale.stats.campaign import Measure, Settings
+from cgscale.stats.columns import curve_units, gradient_unit, without_units
 from cgscale.stats.curve import fit_measure, number_or_dash
 from cgscale.stats.figures import _save_png_svg as save_png_svg
 
@@ -75,7 +76,9 @@ CONTRASTS = [
 @functools.cache
 def curves_of(folder: Path) -> tuple[pd.DataFrame, pd.DataFrame]:
     """The setting's loading curves at h = 1, 2 and 4, and its samples' state (read once)."""
-    curves = pd.read_csv(folder / "curves.csv.gz")
+    # by the bare names the measures' series use (the archive names them with their units)
+    units = curve_units(resolve_template("biaxial2d").analysis_record())
+    curves = without_units(pd.read_csv(folder / "curves.csv.gz"), units)
     curves = curves[curves["h"].round(6).isin(SCALES)]
     state = pd.read_csv(folder / "samples.csv")[["run_id", "n_particles", "porosity"]]
     return curves, state
@@ -126,6 +129,7 @@ def main() -> None:
             bias.insert(2, "contact", law)
             bias.insert(3, "width_m", width)
             bias.insert(4, "measure", measure)
+            bias.insert(5, "unit", gradient_unit(MEASURES[measure].unit) or "1")  # of theory
             by_h = samples.groupby("h")
             bias["porosity"] = by_h["porosity"].mean().reindex(bias["h"]).to_numpy()
             bias["r2_mean"] = by_h["r2"].mean().reindex(bias["h"]).to_numpy()

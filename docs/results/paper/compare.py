@@ -36,7 +36,8 @@ def main() -> None:
 
     paper = pd.read_csv(HERE / "paper_table3.csv")
     for n in COUNTS:
-        paper[f"paper_err_n{n}"] = (paper["theory"] - paper[f"avg{n}"]).abs() / paper["theory"]
+        theory = paper["theory_N_per_m"]
+        paper[f"paper_err_n{n}"] = (theory - paper[f"avg{n}_N_per_m"]).abs() / theory
     errors = pd.read_csv(args.results / "errors.csv")
     errors = errors[errors["rule"] == "exact"]
     rows = []
@@ -94,7 +95,7 @@ def main() -> None:
         ax.plot(ours["h"], 100 * ours["err_of_mean"], "o-", label="ours: error of mean")
         ax.axhline(0.0, color="0.7", lw=0.8)
         ax.set_title(f"n = {n} samples")
-        ax.set_xlabel("scale factor h")
+        ax.set_xlabel("scale factor h [-]")
         ax.grid(alpha=0.3)
     axes[0].set_ylabel("error of the n-sample mean gradient [%]")
     axes[0].legend(fontsize=7)

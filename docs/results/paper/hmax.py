@@ -23,6 +23,7 @@ import pandas as pd
 
 from cgscale.stats.bias import bias_table, h_max, hmax_markdown, residuals
 from cgscale.stats.campaign import Measure, Settings
+from cgscale.stats.columns import with_gradient_units, without_gradient_units
 
 HERE = Path(__file__).resolve().parent
 
@@ -31,12 +32,12 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--tolerance", type=float, default=0.05)
     args = parser.parse_args()
-    samples = pd.read_csv(HERE / "samples.csv")
+    samples = without_gradient_units(pd.read_csv(HERE / "samples.csv"), "N")
     measure = Measure("average_contact_force", "contact_force", level="particle")
     hs = tuple(sorted(set(samples["h"])))
     settings = Settings((0.0, 0.005), (5, 10, 20), ("exact",), hs, measure, None, args.tolerance)
     bias = bias_table(samples, settings)
-    bias.to_csv(HERE / "bias.csv", index=False, float_format="%.6g")
+    with_gradient_units(bias, "N").to_csv(HERE / "bias.csv", index=False, float_format="%.6g")
     fit = h_max(samples, settings, args.tolerance, "exact")
     ours = pd.DataFrame([fit])
     res = residuals(samples, settings, fit).set_index("h")
@@ -44,7 +45,8 @@ def main() -> None:
     paper = pd.read_csv(HERE / "paper_table3.csv")
     paper = paper[paper["h"] > 1]
     x = paper["h"].to_numpy(np.float64) - 1.0
-    e = ((paper["avg20"] - paper["theory"]) / paper["theory"]).to_numpy(np.float64)
+    theory = paper["theory_N_per_m"]
+    e = ((paper["avg20_N_per_m"] - theory) / theory).to_numpy(np.float64)
     a = float((x * e).sum() / (x * x).sum())
     lines = [hmax_markdown(ours).rstrip(), ""]
     lines += [

@@ -20,6 +20,7 @@ import pandas as pd
 from cgscale.deck.templates import resolve_template
 from cgscale.stats.bias import bias_table, h_max
 from cgscale.stats.campaign import Measure, Settings
+from cgscale.stats.columns import curve_units, without_units
 from cgscale.stats.curve import fit_measure, number_or_dash
 from cgscale.stats.errors import StatsError
 
@@ -31,11 +32,15 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--tolerance", type=float, default=0.05)
     args = parser.parse_args()
-    curves = pd.read_csv(HERE / "curves.csv.gz")
+    template = resolve_template("biaxial2d")
+    # by the bare names the measures' series use (the archive names them with their units)
+    curves = without_units(
+        pd.read_csv(HERE / "curves.csv.gz"), curve_units(template.analysis_record())
+    )
     state = pd.read_csv(HERE / "samples.csv")[["run_id", "n_particles"]]
     # the measure as the paper campaign's template declares it (quantity, series, columns)
     name = "average_contact_force"
-    decl = resolve_template("biaxial2d").measures[name].to_json()
+    decl = template.measures[name].to_json()
     measure = Measure.from_json(name, decl, "coarse_grain")
     spec = measure.spec
     rows, table = [], []
@@ -92,7 +97,7 @@ def main() -> None:
                     "h_max": fit["h_max"],
                     "h_max_lower": fit["h_max_lower"],
                     "extrapolated": fit["extrapolated"],
-                    "mean_gradient_h1": float(samples[samples["h"] == 1.0]["gradient"].mean()),
+                    "mean_gradient_h1_N": float(samples[samples["h"] == 1.0]["gradient"].mean()),
                 }
             )
     table = pd.DataFrame(rows)
@@ -113,7 +118,7 @@ def main() -> None:
     for r in table.itertuples():
         lines.append(
             f"| [{r.window_lo:g}, {r.window_hi:g}] | {r.series} | {r.points_per_curve} | "
-            f"{r.r2_mean:.3f} | {r.mean_gradient_h1:.4g} | {r.sd_ratio_h1:.3f} / "
+            f"{r.r2_mean:.3f} | {r.mean_gradient_h1_N:.4g} | {r.sd_ratio_h1:.3f} / "
             f"{r.sd_ratio_h4:.3f} | {r.bias_h2:+.4f} | {r.bias_h4:+.4f} [{r.bias_h4_lo:+.3f}, "
             f"{r.bias_h4_hi:+.3f}] | {r.slope:+.4f} +- {r.slope_se:.4f} | {f(r.h_max, '.2f')}"
             f"{' (extrapolated)' if r.extrapolated else ''} | {f(r.h_max_lower, '.2f')} |"

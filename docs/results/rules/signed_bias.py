@@ -11,6 +11,7 @@ between samples even when there is no bias.
 
 from __future__ import annotations
 
+import json
 import math
 import sys
 from pathlib import Path
@@ -18,12 +19,17 @@ from pathlib import Path
 import pandas as pd
 from scipy import stats
 
+from cgscale.stats.columns import without_gradient_units
+
 
 def signed_bias(results: Path) -> pd.DataFrame:
     rows = []
+    summary = json.loads((results / "summary.json").read_text(encoding="utf-8"))
     for folder in sorted((results / "measures").iterdir()):
-        samples = pd.read_csv(folder / "samples.csv")
-        table = pd.read_csv(folder / "table3.csv")
+        # tables of either spelling (gradient_N, or gradient before the units) by bare names
+        unit = summary["measures"][folder.name]["unit"]
+        samples = without_gradient_units(pd.read_csv(folder / "samples.csv"), unit)
+        table = without_gradient_units(pd.read_csv(folder / "table3.csv"), unit)
         level = "system" if set(table["lambda_F"]) == {1.0} else "particle"
         theory = {(r.rule, r.h): r.theory for r in table.itertuples()}
         for (rule, h), group in samples.groupby(["rule", "h"]):

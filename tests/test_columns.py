@@ -1,0 +1,86 @@
+"""Units in CSV column names (cgscale.stats.columns): the spelling and its inverse."""
+
+from __future__ import annotations
+
+import pandas as pd
+import pytest
+
+from cgscale.stats.columns import (
+    curve_units,
+    gradient_unit,
+    unit_suffix,
+    with_gradient_units,
+    with_units,
+    without_gradient_units,
+    without_units,
+)
+from cgscale.units import Dimension
+
+
+@pytest.mark.parametrize(
+    ("unit", "suffix"),
+    [
+        ("N", "_N"),
+        ("N/m", "_N_per_m"),
+        ("kg/m^3", "_kg_per_m3"),
+        ("N*m", "_N_m"),
+        ("Pa", "_Pa"),
+        ("1", ""),
+        ("", ""),
+        (None, ""),
+    ],
+)
+def test_unit_suffix(unit: str | None, suffix: str) -> None:
+    assert unit_suffix(unit) == suffix
+
+
+def test_gradient_unit_is_the_measures_against_a_strain() -> None:
+    assert gradient_unit("N") == "N"
+    assert gradient_unit("Pa", "1") == "Pa"
+    assert gradient_unit("N", "s") == "N/s"
+    assert gradient_unit("1", "s") == "1/s"
+    assert Dimension.of_unit(gradient_unit("N", "s")) == Dimension.of_unit("kg*m/s^3")
+
+
+def test_gradient_columns_round_trip() -> None:
+    columns = [
+        "run_id", "h", "gradient", "gradient_se", "gradient_thermo", "r2", "theory",
+        "mean_gradient", "reference_mean", "mean_n5", "used_n5", "wall_s", "bias",
+    ]  # fmt: skip
+    frame = pd.DataFrame(columns=columns)
+    named = with_gradient_units(frame, "N/m")
+    assert list(named.columns) == [
+        "run_id", "h", "gradient_N_per_m", "gradient_se_N_per_m", "gradient_thermo_N_per_m",
+        "r2", "theory_N_per_m", "mean_gradient_N_per_m", "reference_mean_N_per_m",
+        "mean_n5_N_per_m", "used_n5", "wall_s", "bias",
+    ]  # fmt: skip
+    assert list(without_gradient_units(named, "N/m").columns) == list(frame.columns)
+    assert list(without_gradient_units(frame, "N/m").columns) == list(frame.columns)
+    # a dimensionless measure keeps the bare names
+    assert list(with_gradient_units(frame, "1").columns) == list(frame.columns)
+
+
+def test_curve_units_from_declarations() -> None:
+    declarations = {
+        "measures": {
+            "force": {"unit": "N", "series": {"dump": "f_exact", "thermo": "f"}},
+            "dilatancy": {"unit": "1", "series": {"thermo": "ev"}},
+        },
+        "thermo": {
+            "fz": {"quantity": "contact_force"},
+            "f2": {"quantity": "contact_force", "plane": True},
+            "sx": {"quantity": "stress"},
+            "e": {"quantity": "strain"},
+            "nc": {},
+        },
+        "curve": {"columns": {"f": "fz", "f_2d": "f2", "s": "sx", "strain": "e", "n": "nc"}},
+    }
+    units = curve_units(declarations)
+    assert units == {"f_exact": "N", "f": "N", "f_2d": "N/m", "s": "Pa"}
+    frame = pd.DataFrame(columns=["step", "strain", "f", "f_2d", "s", "n", "f_exact", "ev"])
+    named = with_units(frame, units)
+    assert list(named.columns) == [
+        "step", "strain", "f_N", "f_2d_N_per_m", "s_Pa", "n", "f_exact_N", "ev",
+    ]  # fmt: skip
+    assert list(without_units(named, units).columns) == list(frame.columns)
+    assert list(without_units(frame, units).columns) == list(frame.columns)
