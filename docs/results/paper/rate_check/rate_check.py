@@ -101,7 +101,7 @@ def rate_table() -> pd.DataFrame:
 
 
 def slow_bias() -> pd.DataFrame | None:
-    """Signed bias per h of ``slow/`` beside the paper study's, window [0, 0.1 %]."""
+    """Signed bias per h of ``slow/`` beside the paper study's, over each window."""
     if not (HERE / "slow" / "curves.csv.gz").is_file():
         return None
     out = []
@@ -109,14 +109,19 @@ def slow_bias() -> pd.DataFrame | None:
         curves = read_curves(folder)
         curves = curves[curves["h"].round(6).isin((1.0, 2.0, 4.0))]
         state = pd.read_csv(folder / "samples.csv")[["run_id", "n_particles"]]
-        samples = gradients(curves, WINDOWS[0], ["run_id", "rule", "h", "seed"]).merge(
-            state, on="run_id"
-        )
-        settings = Settings(WINDOWS[0], (8,), ("exact",), (1.0, 2.0, 4.0), MEASURE, SERIES)
-        bias = bias_table(samples, settings)
-        bias.insert(0, "loading", label)
-        bias["r2_mean"] = samples.groupby("h")["r2"].mean().reindex(bias["h"]).to_numpy()
-        out.append(bias)
+        for window in WINDOWS:
+            samples = gradients(curves, window, ["run_id", "rule", "h", "seed"]).merge(
+                state, on="run_id"
+            )
+            settings = Settings(window, (8,), ("exact",), (1.0, 2.0, 4.0), MEASURE, SERIES)
+            bias = bias_table(samples, settings)
+            bias.insert(0, "loading", label)
+            bias.insert(1, "window_hi", window[1])
+            bias["r2_mean"] = samples.groupby("h")["r2"].mean().reindex(bias["h"]).to_numpy()
+            bias["gradient_mean_N"] = (
+                samples.groupby("h")["gradient"].mean().reindex(bias["h"]).to_numpy()
+            )
+            out.append(bias)
     return pd.concat(out, ignore_index=True)
 
 
@@ -150,15 +155,17 @@ def main() -> None:
             "",
             "## Signed bias of the coarse-grained samples, fast and slow loading",
             "",
-            "Window [0, 0.1 %], thermo series; G_th = h^2 x the mean h = 1 gradient of the same",
-            "loading; the interval with the h = 1 reference's uncertainty.",
+            "Thermo series; G_th = h^2 x the mean h = 1 gradient of the same loading; the",
+            "interval with the h = 1 reference's uncertainty.",
             "",
-            "| loading | h | n | mean R^2 | signed bias [95 %, with the reference's] |",
-            "|---|---|---|---|---|",
+            "| loading | window | h | n | mean G [N] | mean R^2 | signed bias [95 %, with the "
+            "reference's] |",
+            "|---|---|---|---|---|---|---|",
         ]
-        for r in bias[bias["h"] > 1].to_dict("records"):
+        for r in bias.to_dict("records"):
             lines.append(
-                f"| {r['loading']} | {r['h']:g} | {r['n']} | {r['r2_mean']:.2f} | "
+                f"| {r['loading']} | [0, {100 * r['window_hi']:g} %] | {r['h']:g} | {r['n']} | "
+                f"{r['gradient_mean_N']:.4g} | {r['r2_mean']:.2f} | "
                 f"{f(r['bias'], '+.3f')} [{f(r['bias_total_lo'], '+.3f')}, "
                 f"{f(r['bias_total_hi'], '+.3f')}] |"
             )
