@@ -28,6 +28,63 @@ from cgscale.stats.columns import with_gradient_units, without_gradient_units
 HERE = Path(__file__).resolve().parent
 
 
+def replicates(samples: pd.DataFrame, settings: Settings, tolerance: float) -> list[str]:
+    """This study, the previous replicate (``previous/samples.csv``) and both pooled, and
+    how much the same packing's gradient moves between the two.
+
+    Pooled, every sample keeps its own replicate's reference: the previous replicate's
+    gradients are rescaled so that its h = 1 mean equals this one's (e_i = G_i / (h^2 G_1) - 1
+    does not change under a common factor), then one fit runs over all 320 samples with h > 1.
+    """
+    path = HERE / "previous" / "samples.csv"
+    if not path.is_file():
+        return []
+    previous = without_gradient_units(pd.read_csv(path), "N")
+    h1 = samples["h"] == 1.0
+    factor = (
+        samples.loc[h1, "gradient"].mean() / previous.loc[previous["h"] == 1.0, "gradient"].mean()
+    )
+    pooled = pd.concat(
+        [samples, previous.assign(gradient=previous["gradient"] * factor)], ignore_index=True
+    )
+    lines = [
+        "## Two replicates",
+        "",
+        "This study and the previous one (`previous/samples.csv`: the campaign loaded to 1 %),",
+        "and both pooled, each sample against its own replicate's h = 1 reference. The same",
+        "seeds give the same packings, but the loading starts at the next multiple of the dump",
+        "interval (5 % of the loading's steps, so another interval in each), i.e. after",
+        "preparations up to 1,400 steps apart, and from there the trajectories differ.",
+        "",
+        "| replicate | samples | slope a +- se | h_max | h_max_lower |",
+        "|---|---|---|---|---|",
+    ]
+    for label, frame in (("this study", samples), ("previous", previous), ("pooled", pooled)):
+        fit = h_max(frame, settings, tolerance, "exact")
+        lines.append(
+            f"| {label} | {fit['n']} | {fit['slope']:+.4f} +- {fit['slope_se']:.4f} | "
+            f"{fit['h_max']:.2f} | {fit['h_max_lower']:.2f} |"
+        )
+    lines += [
+        "",
+        "The same packing (seed) in both, tested after a slightly different delay (the loading",
+        "starts at a multiple of the dump interval): per h, the correlation of the paired",
+        "gradients, the spread of their ratio, and the spread between samples of this study.",
+        "",
+        "| h | pairs | correlation | sd of G / G_previous | sd of G_i / mean G (this study) |",
+        "|---|---|---|---|---|",
+    ]
+    pairs = samples.merge(previous, on=["h", "seed"], suffixes=("", "_previous"))
+    for h, group in pairs.groupby("h"):
+        ratio = group["gradient"] / group["gradient_previous"]
+        corr = float(np.corrcoef(group["gradient"], group["gradient_previous"])[0, 1])
+        spread = float((group["gradient"] / group["gradient"].mean()).std(ddof=1))
+        lines.append(
+            f"| {h:g} | {len(group)} | {corr:.2f} | {ratio.std(ddof=1):.3f} | {spread:.3f} |"
+        )
+    return [*lines, ""]
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--tolerance", type=float, default=0.05)
@@ -49,6 +106,7 @@ def main() -> None:
     e = ((paper["avg20_N_per_m"] - theory) / theory).to_numpy(np.float64)
     a = float((x * e).sum() / (x * x).sum())
     lines = [hmax_markdown(ours).rstrip(), ""]
+    lines += replicates(samples, settings, args.tolerance)
     lines += [
         "## The paper's Table 3, the same model on its 20-sample averages",
         "",
