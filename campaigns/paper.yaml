@@ -43,10 +43,10 @@
 #   1.005 sigma_c on average (0.97-1.07) at h = 1, 2 and 4 (`state.md` and the curves record
 #   it per run);
 # - the gradient is fitted over the nearly linear part of the loading, as the paper's Table 3
-#   is: the first 0.1 % of axial strain, from the deck's thermo series (every 0.01 % of
-#   strain; the contact dump's exact mean, every 0.05 %, has 3 points there and agrees within
-#   1 %). Under the held confinement these loose samples flow plastically beyond about 0.1 %
-#   (stick-slip): over [0, 0.5 %], the window before, the fits' mean R^2 is 0.71, over
+#   is: the first 0.1 % of axial strain, from the deck's thermo series (every 1/100 of the
+#   loading, 0.0115 % of strain; the contact dump's exact mean, every 0.0575 %, has 2 points
+#   there). Beyond about 0.1 % these loose samples deform in stick-slip events after the
+#   plate's impact: over [0, 0.5 %], the window before, the fits' mean R^2 is 0.73, over
 #   [0, 0.1 %] 0.98 (docs/results/paper/windows.md gives both and more). The loading runs on
 #   to 1.15 % so that the curves show the plastic part too, and so that the loading is at
 #   least as long as the longest preparation of an h = 1 sample (at most 34,980 steps in the

@@ -2,10 +2,10 @@
 
 A column that holds a dimensional number carries its SI unit at the end of its name, as
 ``wall_s`` always has: ``gradient_N``, ``theory_N`` (a gradient of a force against the
-dimensionless axial strain), ``fn_2d_N_per_m``, ``s_left_Pa``. ``/`` is spelt ``_per_``,
-``*`` ``_`` and powers lose their ``^`` (``kg/m^3`` -> ``kg_per_m3``). A column without a
-unit is dimensionless (strains, errors, ratios, porosities) or a count. A table whose rows
-hold different units (``measures.csv``) has a ``unit`` column instead.
+dimensionless axial strain), a curve's ``force_2d_N_per_m`` or ``stress_Pa``. ``/`` is
+spelt ``_per_``, ``*`` ``_`` and powers lose their ``^`` (``kg/m^3`` -> ``kg_per_m3``). A
+column without a unit is dimensionless (strains, errors, ratios, porosities) or a count. A
+table whose rows hold different units (``measures.csv``) has a ``unit`` column instead.
 
 The tables are built with the bare names (``gradient``, ``theory``) and renamed only when
 written: the names inside cgscale and in ``summary.json`` do not carry units (there each

@@ -362,8 +362,8 @@ def write_curve(run_dir: str | Path, curve: pd.DataFrame | None = None) -> Path:
 
 def read_curve(path: str | Path) -> pd.DataFrame:
     """A ``curve.csv`` back as a DataFrame (a run directory or the file itself), its columns
-    by the bare names the template declares (``fn_mean``, as its measures' series name them;
-    the file names them with their units, ``fn_mean_N``)."""
+    by the bare names the template declares (``force``, as its measures' series name them;
+    the file names them with their units, ``force_N``)."""
     path = Path(path)
     if path.is_dir():
         path = path / CURVE_FILE

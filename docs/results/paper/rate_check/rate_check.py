@@ -35,6 +35,7 @@ from cgscale.stats.figures import _save_png_svg as save_png_svg
 HERE = Path(__file__).resolve().parent
 PAPER = HERE.parent
 WINDOWS = ((0.0, 0.001), (0.0, 0.002))
+SLOW_WINDOWS = ((0.0, 0.001), (0.0, 0.0015))  # slow.yaml loads to 0.15 %
 SERIES = "thermo"
 RATE = "loading.axial_strain_rate"
 TEMPLATE = resolve_template("biaxial2d")
@@ -105,15 +106,15 @@ def slow_bias() -> pd.DataFrame | None:
     if not (HERE / "slow" / "curves.csv.gz").is_file():
         return None
     out = []
-    for label, folder in (("0.0025 1/s (slow/)", HERE / "slow"), ("0.025 1/s (paper)", PAPER)):
+    for label, folder in (("0.001 1/s (slow/)", HERE / "slow"), ("0.025 1/s (paper)", PAPER)):
         curves = read_curves(folder)
         curves = curves[curves["h"].round(6).isin((1.0, 2.0, 4.0))]
         state = pd.read_csv(folder / "samples.csv")[["run_id", "n_particles"]]
-        for window in WINDOWS:
+        for window in SLOW_WINDOWS:
             samples = gradients(curves, window, ["run_id", "rule", "h", "seed"]).merge(
                 state, on="run_id"
             )
-            settings = Settings(window, (8,), ("exact",), (1.0, 2.0, 4.0), MEASURE, SERIES)
+            settings = Settings(window, (6,), ("exact",), (1.0, 2.0, 4.0), MEASURE, SERIES)
             bias = bias_table(samples, settings)
             bias.insert(0, "loading", label)
             bias.insert(1, "window_hi", window[1])

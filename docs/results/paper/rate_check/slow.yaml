@@ -1,16 +1,18 @@
-# The paper campaign's coarse-graining comparison under a ten times slower loading: h = 1, 2
-# and 4, 8 seeds each, at 0.0025 1/s (the top plate at 0.03 m/s) to 0.2 % axial strain, all
-# else as campaigns/paper.yaml (the consolidation's kinetic-energy criterion is relative to
-# the loading velocity, so these samples start quieter). Does the signed bias at h = 2 and 4
-# depend on the rate? Reproduce:
+# The paper campaign's coarse-graining comparison under a quasi-static loading: h = 1, 2 and
+# 4, 6 seeds each, at 0.001 1/s (the top plate at 0.012 m/s, 25 times slower than the
+# campaign's; rate_check.yaml shows the h = 4 gradient no longer changing between 0.001 and
+# 0.0005 1/s) to 0.15 % axial strain, all else as campaigns/paper.yaml (the consolidation's
+# kinetic-energy criterion is relative to the loading velocity, so these samples start
+# quieter). Does the signed bias at h = 2 and 4 depend on the rate? Reproduce:
 #   cgscale run docs/results/paper/rate_check/slow.yaml --out runs
-#   cp runs/slow/results/{samples.csv,curves.csv.gz,bias.csv} docs/results/paper/rate_check/slow/
+#   cp runs/slow/results/{samples.csv,curves.csv.gz} docs/results/paper/rate_check/slow/
+#   python docs/results/paper/rate_check/rate_check.py
 campaign: slow
 template: biaxial2d
 mode: coarse_grain
 rule: exact
 scale_factors: [1, 2, 4]
-seeds: 8
+seeds: 6
 sample:
   width: 6 m
   height: 12 m
@@ -25,8 +27,8 @@ material:
   friction: 1.0
 loading:
   confining_stress: 100 kPa
-  axial_strain_rate: 0.0025 1/s
-  max_axial_strain: 0.002
+  axial_strain_rate: 0.001 1/s
+  max_axial_strain: 0.0015
   lateral_servo: pid
 consolidation:
   kinetic_energy_tolerance: 0.1
@@ -38,7 +40,7 @@ numerics:
 analysis:
   strain_window: [0.0, 0.001]
   series: thermo
-  sample_counts: [8]
+  sample_counts: [6]
 execution:
   workers: 2
   mpi_ranks: 1
