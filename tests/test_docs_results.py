@@ -35,7 +35,11 @@ SCRIPTS = [
     (
         "paper/rate_check/rate_check.py",
         [],
-        ["paper/rate_check/rate_check.md", "paper/rate_check/rate_check.csv"],
+        [
+            "paper/rate_check/rate_check.md",
+            "paper/rate_check/rate_check.csv",
+            "paper/rate_check/slow_bias.csv",
+        ],
     ),
 ]
 

@@ -5,7 +5,7 @@
 # kinetic-energy criterion is relative to the loading velocity, so these samples start
 # quieter). Does the signed bias at h = 2 and 4 depend on the rate? Reproduce:
 #   cgscale run docs/results/paper/rate_check/slow.yaml --out runs
-#   cp runs/slow/results/{samples.csv,curves.csv.gz} docs/results/paper/rate_check/slow/
+#   cp -r runs/slow/results/* docs/results/paper/rate_check/slow/
 #   python docs/results/paper/rate_check/rate_check.py
 campaign: slow
 template: biaxial2d
