@@ -26,6 +26,7 @@ from matplotlib.figure import Figure
 from scipy import stats as sps
 
 from cgscale.deck.templates import resolve_template
+from cgscale.spec.load import load_campaign
 from cgscale.stats.bias import bias_table
 from cgscale.stats.campaign import Measure, Settings
 from cgscale.stats.columns import curve_units, without_units
@@ -45,7 +46,9 @@ MEASURE = Measure.from_json(
     "coarse_grain",
 )
 UNITS = curve_units(TEMPLATE.analysis_record())
-SIGMA_C = 1.0e5
+CAMPAIGN = load_campaign(HERE / "rate_check.yaml")
+SIGMA_C = CAMPAIGN.loading.confining_stress  # Pa
+HEIGHT = CAMPAIGN.sample.height  # m: the top plate moves at rate x height
 
 
 def read_curves(folder: Path) -> pd.DataFrame:
@@ -142,7 +145,7 @@ def main() -> None:
     ]
     for r in table.to_dict("records"):
         lines.append(
-            f"| {r['rate_per_s']:g} | {12 * r['rate_per_s']:.3g} | {r['n']} | "
+            f"| {r['rate_per_s']:g} | {HEIGHT * r['rate_per_s']:.3g} | {r['n']} | "
             f"{f(r['gradient_0.1pct_N'], '.3g')} +- {f(r['halfwidth_0.1pct_N'], '.2g')} | "
             f"{f(r['r2_0.1pct'], '.2f')} | "
             f"{f(r['gradient_0.2pct_N'], '.3g')} +- {f(r['halfwidth_0.2pct_N'], '.2g')} | "
