@@ -9,6 +9,7 @@ from cgscale.stats.columns import (
     curve_units,
     gradient_unit,
     unit_suffix,
+    value_unit,
     with_gradient_units,
     with_units,
     without_gradient_units,
@@ -40,6 +41,14 @@ def test_gradient_unit_is_the_measures_against_a_strain() -> None:
     assert gradient_unit("N", "s") == "N/s"
     assert gradient_unit("1", "s") == "1/s"
     assert Dimension.of_unit(gradient_unit("N", "s")) == Dimension.of_unit("kg*m/s^3")
+
+
+def test_value_unit_follows_the_method_and_x() -> None:
+    units = {"f": "N", "time": "s"}  # curve_units: a strain column has none
+    assert value_unit("N", "gradient", "strain", units) == "N"
+    assert value_unit("N", "gradient", "time", units) == "N/s"
+    assert value_unit("N", "value", "time", units) == "N"  # a value at some x, not a slope
+    assert value_unit("N", "mean", "time", units) == "N"
 
 
 def test_gradient_columns_round_trip() -> None:

@@ -42,6 +42,13 @@ def gradient_unit(measure_unit: str, x_unit: str = "1") -> str:
     return f"{measure_unit}/{x_unit}" if unit_suffix(measure_unit) else f"1/{x_unit}"
 
 
+def value_unit(measure_unit: str, method: str, x: str, units: dict[str, str]) -> str:
+    """The unit of a measure's per-run value (the ``gradient`` column and what is built on
+    it): for ``method: gradient`` the measure's unit over that of its x column (``units``:
+    :func:`curve_units`; a strain has none), else the measure's own."""
+    return gradient_unit(measure_unit, units.get(x, "1")) if method == "gradient" else measure_unit
+
+
 def is_gradient_column(name: str) -> bool:
     return (
         name in GRADIENT_COLUMNS

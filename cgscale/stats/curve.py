@@ -350,13 +350,18 @@ def write_text(path: Path, text: str) -> None:
     write_text_atomic(path, text)
 
 
-def write_curve(run_dir: str | Path, curve: pd.DataFrame | None = None) -> Path:
-    """Build (unless given) and write ``curve.csv`` into the run directory."""
+def write_curve(
+    run_dir: str | Path, curve: pd.DataFrame | None = None, units: dict[str, str] | None = None
+) -> Path:
+    """Build (unless given) and write ``curve.csv`` into the run directory, its columns named
+    with their ``units`` (default: from the run's declarations, :func:`curve_units`)."""
     run_dir = Path(run_dir)
     if curve is None:
         curve = build_curve(run_dir)
     path = run_dir / CURVE_FILE
-    write_csv(with_units(curve, curve_units(analysis_declarations(run_dir))), path)
+    if units is None:
+        units = curve_units(analysis_declarations(run_dir))
+    write_csv(with_units(curve, units), path)
     return path
 
 

@@ -204,7 +204,11 @@ def _curve_xy(curve: pd.DataFrame, column: str, x: str = "strain") -> tuple[np.n
 
 
 def fig4_force_strain(
-    samples: pd.DataFrame, curves: dict[str, pd.DataFrame], settings: Settings, path: Path
+    samples: pd.DataFrame,
+    curves: dict[str, pd.DataFrame],
+    settings: Settings,
+    path: Path,
+    x_unit: str = "-",
 ) -> Path:
     """Every sample's force-strain curve, one panel per (rule, h); theory as red circles:
     the h = 1 mean curve times lambda_F(h)."""
@@ -248,7 +252,7 @@ def fig4_force_strain(
                     )
                 ax.axvspan(*settings.window, color="0.9", zorder=0)
                 ax.set_title(f"{rule}, h = {h:g} ({len(group)} samples)")
-                ax.set_xlabel(_x(settings).replace("_", " ") + " [-]")
+                ax.set_xlabel(f"{_x(settings).replace('_', ' ')} [{x_unit}]")
                 if j == 0:
                     ax.set_ylabel(f"{settings.measure.name} [{unit}]")
         fig.tight_layout()

@@ -44,7 +44,7 @@ from cgscale.stats.bias import (
     signed_errors,
 )
 from cgscale.stats.bias import h_max as hmax_fit
-from cgscale.stats.columns import curve_units, gradient_unit, with_gradient_units, with_units
+from cgscale.stats.columns import curve_units, value_unit, with_gradient_units, with_units
 from cgscale.stats.compare import rules_markdown, rules_table
 from cgscale.stats.cost import COST_READING, cost_markdown, cost_table
 from cgscale.stats.curve import (
@@ -236,7 +236,7 @@ def measures_table(per_measure: dict[str, Any]) -> pd.DataFrame:
                     "measure": name,
                     "quantity": record["quantity"],
                     "level": record["level"],
-                    "unit": gradient_unit(record["unit"]) or "1",
+                    "unit": record["_value_unit"] or "1",
                     "rule": e["rule"],
                     "h": e["h"],
                     "n": e["n"],
@@ -307,6 +307,16 @@ def _notes(
     return notes
 
 
+def _curve_units(campaign_dir: Path, samples: pd.DataFrame) -> dict[str, str]:
+    """The unit of each curve column, from the declarations of the first sample's run (one
+    template per campaign); none without samples."""
+    if samples.empty:
+        return {}
+    return curve_units(
+        analysis_declarations(campaign_dir / "runs" / str(samples["run_id"].iloc[0]))
+    )
+
+
 def _measure_files(
     campaign_dir: Path,
     entries: list[cs.RunEntry],
@@ -323,6 +333,10 @@ def _measure_files(
         campaign_dir, entries, settings, write=False, curves_cache=curves, states=states
     )
     curves.update(built)
+    units = _curve_units(campaign_dir, samples)
+    m = settings.measure
+    spec_x = m.spec.x if m.spec is not None else "strain"
+    unit = value_unit(m.unit, m.spec.method if m.spec is not None else "gradient", spec_x, units)
     samples = cs.with_errors(samples, settings)
     table = cs.table3(samples, settings)
     errors, trends = error_tables(samples, settings)
@@ -343,7 +357,7 @@ def _measure_files(
         ("rules.csv", rules),
         ("bias.csv", bias),
     ):
-        write_csv(with_gradient_units(frame, gradient_unit(settings.measure.unit)), out / name)
+        write_csv(with_gradient_units(frame, unit), out / name)
         files.append(out / name)
     for name, text in (
         ("table3.md", table3_markdown(table, settings, notes)),
@@ -355,13 +369,14 @@ def _measure_files(
         from cgscale.stats import figures as fg
 
         files += [
-            fg.fig4_force_strain(samples, curves, settings, out / "fig4_force_strain.png"),
+            fg.fig4_force_strain(
+                samples, curves, settings, out / "fig4_force_strain.png", units.get(spec_x, "-")
+            ),
             fg.fig5_error_vs_scale(errors, trends, settings, out / "fig5_error_vs_scale.png"),
             fg.fig6_variance_vs_scale(errors, settings, out / "fig6_variance_vs_scale.png"),
             fg.fig_rules_error_vs_scale(rules, settings, out / "fig_rules_error_vs_scale.png"),
             fg.fig_bias_vs_scale(bias, settings, out / "fig_bias_vs_scale.png"),
         ]
-    m = settings.measure
     record = {
         "name": m.name,
         "quantity": m.quantity,
@@ -382,6 +397,7 @@ def _measure_files(
         "_points": samples.assign(e=signed_errors(samples, settings))[["rule", "h", "e"]],
         "_residuals": {f["rule"]: residuals(samples, settings, f) for f in fits},
         "_fits": fits,
+        "_value_unit": unit,
     }
     return record, files, samples, entries, notes
 
@@ -474,11 +490,9 @@ def _build_report(
     )
     if samples.empty:
         raise NothingToReport(campaign_dir, [e.status for e in analysed])
+    units = _curve_units(campaign_dir, samples)
     for run_id, curve in curves.items():
-        write_curve(campaign_dir / "runs" / run_id, curve)
-    units = curve_units(
-        analysis_declarations(campaign_dir / "runs" / str(samples["run_id"].iloc[0]))
-    )
+        write_curve(campaign_dir / "runs" / run_id, curve, units)
     write_bytes(results / CURVES_ARCHIVE, curves_archive(samples, curves, units))
     files.append(results / CURVES_ARCHIVE)
     for run_id, state in states.items():

@@ -15,7 +15,6 @@ paper's Table 3 (``paper_table3.csv``), and writes ``hmax.md`` and ``bias.csv`` 
 from __future__ import annotations
 
 import argparse
-import math
 from pathlib import Path
 
 import numpy as np
@@ -24,6 +23,7 @@ import pandas as pd
 from cgscale.stats.bias import bias_table, h_max, hmax_markdown, residuals
 from cgscale.stats.campaign import Measure, Settings
 from cgscale.stats.columns import with_gradient_units, without_gradient_units
+from cgscale.stats.curve import number_or_dash
 
 HERE = Path(__file__).resolve().parent
 
@@ -119,11 +119,11 @@ def main() -> None:
         "sd of G/G_th | expected from h = 1 (N^-1/2) | residual of the model +- se |",
         "|---|---|---|---|---|---|---|",
     ]
+
+    def f(v: float, spec: str = "+.4f") -> str:
+        return number_or_dash(v, spec)
+
     for r in bias.itertuples():
-
-        def f(v: float, spec: str = "+.4f") -> str:
-            return "-" if not math.isfinite(v) else format(v, spec)
-
         lines.append(
             f"| {r.h:g} | {r.n} | {f(r.bias)} [{f(r.bias_lo)}, {f(r.bias_hi)}] | "
             f"[{f(r.bias_total_lo)}, {f(r.bias_total_hi)}] | {f(r.ratio_sd, '.4f')} | "
