@@ -2,11 +2,14 @@
 
 Each study script is run on a copy of the committed results (its inputs: samples, curves,
 the paper's transcribed Table 3) and its Markdown and CSV outputs must equal the committed
-files byte for byte: the committed numbers are recomputable from committed files alone.
+files byte for byte: the committed numbers are recomputable from committed files alone. A
+``summary.json`` is an input (the report's settings) whose h_max entries a script rewrites:
+they are blanked in the copy and must come back as committed.
 """
 
 from __future__ import annotations
 
+import json
 import os
 import shutil
 import subprocess
@@ -20,7 +23,27 @@ RESULTS = ROOT / "docs" / "results"
 
 #: (script under docs/results, its arguments (RESULTS stands for the copy), the files it writes)
 SCRIPTS = [
-    ("paper/hmax.py", [], ["paper/hmax.md", "paper/bias.csv"]),
+    (
+        "paper/hmax.py",
+        [],
+        ["paper/hmax.md", "paper/bias.csv", "paper/hmax.csv", "paper/summary.json"],
+    ),
+    (
+        "refit.py",
+        [],
+        [
+            f"{folder}/{name}"
+            for folder in (
+                "rules",
+                "rules/hooke",
+                "causes/hooke",
+                "causes/periodic",
+                "causes/size",
+                "paper/rate_check/slow",
+            )
+            for name in ("hmax.csv", "hmax.md", "summary.json")
+        ],
+    ),
     ("paper/windows.py", [], ["paper/windows.md", "paper/windows.csv"]),
     (
         "paper/compare.py",
@@ -51,7 +74,14 @@ def test_study_script_reproduces_its_committed_tables(
     copy = tmp_path / "results"
     shutil.copytree(RESULTS, copy, ignore=shutil.ignore_patterns("*.png", "*.svg"))
     for output in outputs:
-        (copy / output).unlink()
+        if output.endswith("summary.json"):
+            # an input too (the report's settings): only its h_max entries are rewritten, so
+            # they are blanked here and must come back
+            record = json.loads((copy / output).read_text(encoding="utf-8"))
+            record["h_max"] = []
+            (copy / output).write_text(json.dumps(record), encoding="utf-8")
+        else:
+            (copy / output).unlink()
     argv = [a.replace("RESULTS", str(copy)) for a in args]
     done = subprocess.run(
         [sys.executable, str(copy / script), *argv],

@@ -251,6 +251,75 @@ def test_errors_recomputed_from_samples(reported: Path) -> None:
         assert math.isnan(row["trend_slope"])
 
 
+def test_hmax_interval_counts_the_shared_reference(reported: Path) -> None:
+    """On real runs: every measure's slope_se in hmax.csv is the delta-method value with the
+    h = 1 mean's uncertainty (recomputed here from samples.csv), wider than the residual
+    scatter alone, and h_max_lower is at most 1 + eps / (|a| + 1.96 se)."""
+    hmax = results(reported, "hmax.csv").set_index("measure")
+    assert set(hmax.index) >= {"average_contact_force", "deviator_stress"}
+    for measure, row in hmax.iterrows():
+        samples = pd.read_csv(reported / "results" / "measures" / measure / "samples.csv")
+        value = next(
+            c
+            for c in samples.columns
+            if c.startswith("gradient") and "_se" not in c and "thermo" not in c
+        )
+        table = pd.read_csv(reported / "results" / "measures" / measure / "table3.csv")
+        lam = dict(zip(table["h"], table["lambda_F"], strict=True))
+        ref = samples[samples["h"] == 1][value]
+        above = samples[samples["h"] > 1]
+        x = above["h"].to_numpy() - 1
+        e = above[value].to_numpy() / (above["h"].map(lam).to_numpy() * ref.mean()) - 1
+        a = (x * e).sum() / (x * x).sum()
+        resid = ((e - a * x) ** 2).sum() / (len(x) - 1) / (x * x).sum()
+        shared = ((x * (1 + e)).sum() / (x * x).sum()) ** 2 * ref.var(ddof=1) / len(ref)
+        delta = math.sqrt(resid + shared / ref.mean() ** 2)
+        assert row["slope"] == pytest.approx(a, rel=1e-9)
+        assert row["slope_se"] == pytest.approx(delta, rel=1e-9), measure
+        assert row["slope_se"] > row["slope_se_independent"]
+        assert row["h_max_lower"] <= 1 + row["tolerance"] / (abs(a) + 1.96 * delta) + 1e-12
+        assert "bootstrap" in row["interval_method"]
+        assert math.isfinite(row["step_bias"]) and math.isfinite(row["slope_boot_lo"])
+    summary = json.loads((reported / "results" / "summary.json").read_text())
+    assert {h["interval_method"] for h in summary["h_max"]} == set(hmax["interval_method"])
+    assert "Is a line the right model?" in (reported / "results" / "hmax.md").read_text()
+
+
+def test_windows_scan_every_window_and_the_campaigns(reported: Path) -> None:
+    """windows.csv: for every series of the primary measure, windows from the campaign's
+    start to each point's strain; the campaign's own window gives hmax.csv's slope, and a
+    window recomputed by hand from curve.csv gives its row's slope."""
+    windows = results(reported, "windows.csv")
+    hmax = results(reported, "hmax.csv").set_index("measure").loc["average_contact_force"]
+    assert set(windows["series"]) == {"dump", "thermo"}
+    own = windows[windows["campaign_window"]]
+    assert len(own) == 2  # one per series
+    series = results(reported, "samples.csv")["series"].iloc[0]
+    mine = own[own["series"] == series].iloc[0]
+    assert mine["slope"] == pytest.approx(hmax["slope"], rel=1e-9)
+    assert mine["slope_se"] == pytest.approx(hmax["slope_se"], rel=1e-9)
+    assert (windows["window_lo"] == WINDOW[0]).all()
+    thermo = windows[windows["series"] == "thermo"].sort_values("window_hi")
+    assert thermo["window_hi"].is_monotonic_increasing and len(thermo) > 5
+    # one window by hand: every run's thermo gradient over [0, end], then e = a (h - 1)
+    row = thermo.iloc[len(thermo) // 2]
+    samples = results(reported, "samples.csv")
+    grads = {}
+    for run_id in samples["run_id"]:
+        curve = read_curve(reported / "runs" / run_id)
+        inside = curve[curve["fn_mean"].notna() & (curve["strain"] <= row["window_hi"] + TOL)]
+        grads[run_id] = own_fit(inside["strain"].to_numpy(), inside["fn_mean"].to_numpy())[0]
+    g = samples["run_id"].map(grads)
+    ref = g[samples["h"] == 1].mean()
+    x = samples["h"] - 1
+    e = g / (samples["h"] ** 2 * ref) - 1
+    a = (x * e)[x > 0].sum() / (x * x)[x > 0].sum()
+    assert row["slope"] == pytest.approx(a, rel=1e-6)
+    md = (reported / "results" / "windows.md").read_text()
+    assert md.count("\n| exact |") == len(windows)
+    assert (reported / "results" / "fig_windows.png").is_file()
+
+
 def test_trend_matches_numpy_and_a_t_interval() -> None:
     rng = np.random.default_rng(1)
     h = np.repeat([2.0, 2.5, 3.0, 3.5, 4.0], 4)

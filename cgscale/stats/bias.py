@@ -16,23 +16,29 @@ rule and h (``bias.csv``):
   sd_1 x sqrt(N_1 / N_h), N the mean particle count.
 
 **h_max(eps).** The bias model e = a (h - 1), fitted by least squares through the origin
-over every sample with h > 1: a = sum(e_i (h_i - 1)) / sum((h_i - 1)^2),
-se(a) = sqrt(sum((e_i - a (h_i - 1))^2) / (n - 1) / sum((h_i - 1)^2)); h_max = 1 + eps / |a|
-and the conservative h_max_lower = 1 + eps / (|a| + t(0.975, n - 1) se(a)), flagged
-``extrapolated`` beyond the largest h tested. A linear bias in h - 1 is a first-order model:
-the residuals per h (``hmax`` figure) show where it does not hold.
+over every sample with h > 1: a = sum(e_i (h_i - 1)) / sum((h_i - 1)^2), h_max = 1 + eps / |a|,
+and the conservative h_max_lower = 1 + eps / B, B the largest |a| the 95 % intervals of a
+allow; flagged ``extrapolated`` beyond the largest h tested. The intervals count the shared
+h = 1 reference (delta method and a bootstrap over h = 1 and h > 1 samples, or a cluster
+bootstrap where studies share packings); beside the line, the step model (one bias for every
+h > 1) and a lack-of-fit test of each against the per-h means: see
+:mod:`cgscale.stats.bias_model`. The residuals per h (``hmax`` figure) show where the line
+does not hold.
 """
 
 from __future__ import annotations
 
 import math
+import zlib
 from typing import Any
 
 import numpy as np
 import pandas as pd
 from scipy import stats as sps
 
+from cgscale.stats.bias_model import MODEL_COLUMNS, Study, fit_models, slope_bound
 from cgscale.stats.campaign import CONFIDENCE, Settings, is_reference, reference_means
+from cgscale.stats.curve import number_or_dash
 from cgscale.stats.precision import bootstrap_ci
 
 #: The bootstrap interval of the bias is given from this many samples on.
@@ -62,9 +68,7 @@ HMAX_COLUMNS = (
     "rule",
     "measure",
     "tolerance",
-    "n",
-    "slope",
-    "slope_se",
+    *MODEL_COLUMNS,
     "h_max",
     "h_max_lower",
     "h_tested_max",
@@ -140,33 +144,59 @@ def bias_table(samples: pd.DataFrame, settings: Settings) -> pd.DataFrame:
     return frame
 
 
-def h_max(samples: pd.DataFrame, settings: Settings, tolerance: float, rule: str) -> dict[str, Any]:
-    """The bias model e = a (h - 1) of one rule, and h_max(eps) with its lower bound."""
-    e = signed_errors(samples, settings)
-    of_rule = samples["rule"] == rule
-    above = of_rule & (samples["h"] > 1.0 + 1e-12) & e.notna()
-    x = samples.loc[above, "h"].to_numpy(np.float64) - 1.0
-    y = e[above].to_numpy(np.float64)
-    out: dict[str, Any] = {
-        "rule": rule,
-        "measure": settings.measure.name,
-        "tolerance": tolerance,
-        "n": int(x.size),
-        "slope": math.nan,
-        "slope_se": math.nan,
-        "h_max": math.nan,
-        "h_max_lower": math.nan,
-        "h_tested_max": float(x.max() + 1.0) if x.size else math.nan,
-        "extrapolated": False,
-    }
-    sxx = float((x * x).sum())
-    if x.size < 2 or sxx == 0:
+def h_max(
+    samples: pd.DataFrame,
+    settings: Settings,
+    tolerance: float,
+    rule: str,
+    *,
+    reference: str | None = None,
+    cluster: str | None = None,
+    bootstrap: bool = True,
+) -> dict[str, Any]:
+    """The bias models of one rule (:mod:`cgscale.stats.bias_model`), and h_max(eps) of the
+    line with its lower bound from the wider of its two intervals.
+
+    ``reference`` names a column whose groups each divide by their own h = 1 mean (pooled
+    replicates); ``cluster`` a column of shared packings (seeds) to resample whole;
+    ``bootstrap=False`` gives the delta method's interval alone.
+    """
+    of_rule = samples[samples["rule"] == rule]
+    factor = np.array(
+        [settings.measure.factor(rule, float(h)) for h in of_rule["h"]], dtype=np.float64
+    )
+    study = Study.of(of_rule, factor, reference=reference, cluster=cluster)
+    seed = zlib.crc32(f"{rule}/{settings.measure.name}".encode())
+    return study_h_max(
+        study, rule, settings.measure.name, tolerance, seed=seed, bootstrap=bootstrap
+    )
+
+
+def study_h_max(
+    study: Study,
+    rule: str,
+    measure: str,
+    tolerance: float,
+    *,
+    seed: int = 0,
+    bootstrap: bool = True,
+) -> dict[str, Any]:
+    """:func:`h_max` of a :class:`~cgscale.stats.bias_model.Study` (:data:`HMAX_COLUMNS`)."""
+    above = study.h[study.above]
+    out: dict[str, Any] = dict.fromkeys(HMAX_COLUMNS, math.nan)
+    out.update(
+        rule=rule,
+        measure=measure,
+        tolerance=tolerance,
+        h_tested_max=float(above.max()) if above.size else math.nan,
+        extrapolated=False,
+    )
+    out.update(fit_models(study, seed=seed, bootstrap=bootstrap))
+    a = out["slope"]
+    if not math.isfinite(a):
         return out
-    a = float((x * y).sum() / sxx)
-    se = math.sqrt(float(((y - a * x) ** 2).sum()) / (x.size - 1) / sxx)
-    out.update(slope=a, slope_se=se)
     out["h_max"] = math.inf if a == 0 else 1.0 + tolerance / abs(a)
-    out["h_max_lower"] = 1.0 + tolerance / (abs(a) + _t(x.size - 1) * se)
+    out["h_max_lower"] = 1.0 + tolerance / slope_bound(out)
     out["extrapolated"] = bool(out["h_max"] > out["h_tested_max"])
     return out
 
@@ -187,30 +217,78 @@ def residuals(samples: pd.DataFrame, settings: Settings, fit: dict[str, Any]) ->
 
 
 def hmax_markdown(frame: pd.DataFrame) -> str:
-    """``hmax.md``: h_max(eps) per rule and measure."""
+    """``hmax.md``: h_max(eps) per rule and measure, the line's intervals and the step model."""
+    f = number_or_dash
     lines = [
         "# h_max(eps): how far particles can be enlarged",
         "",
         "Bias model e = a (h - 1), least squares through the origin over every sample with "
-        "h > 1; h_max = 1 + eps / |a|, h_max_lower = 1 + eps / (|a| + t(0.975, n - 1) se(a)). "
-        "'extrapolated': beyond the largest h tested. A first-order model: see the residuals "
-        "in fig_hmax.",
+        "h > 1; h_max = 1 + eps / |a|. The interval of a counts the uncertainty of the h = 1 "
+        "mean every error divides by (column 'interval'): the delta method (se(a), t-interval "
+        "with Welch-Satterthwaite degrees of freedom) and a percentile bootstrap that resamples "
+        "the h = 1 and h > 1 samples together; h_max_lower = 1 + eps / B with B the largest "
+        "|a| of the wider interval. se(a) without the reference (errors taken as independent) "
+        "is shown for comparison only. 'extrapolated': beyond the largest h tested.",
         "",
-        "| measure | rule | eps | samples | slope a [1/h] | se(a) | h_max | h_max_lower | "
-        "largest h tested |",
-        "|---|---|---|---|---|---|---|---|---|",
+        "| measure | rule | eps | samples h > 1 (h = 1) | slope a [1/h] | se(a) | 95 % delta | "
+        "95 % bootstrap | se(a) independent | h_max | h_max_lower | largest h tested | "
+        "interval |",
+        "|---|---|---|---|---|---|---|---|---|---|---|---|---|",
     ]
     for r in frame.itertuples(index=False):
-
-        def fmt(v: float | None, spec: str = ".3f") -> str:
-            if v is None or math.isnan(v):
-                return "-"
-            return "inf" if math.isinf(v) else f"{v:{spec}}"
-
         flag = " (extrapolated)" if r.extrapolated else ""
         lines.append(
-            f"| {r.measure} | {r.rule} | {r.tolerance:g} | {r.n} | {fmt(r.slope, '+.4f')} | "
-            f"{fmt(r.slope_se, '.4f')} | {fmt(r.h_max)}{flag} | {fmt(r.h_max_lower)} | "
-            f"{fmt(r.h_tested_max, 'g')} |"
+            f"| {r.measure} | {r.rule} | {r.tolerance:g} | {r.n} ({r.n_reference}) | "
+            f"{f(r.slope, '+.4f')} | {f(r.slope_se, '.4f')} | "
+            f"[{f(r.slope_lo, '+.4f')}, {f(r.slope_hi, '+.4f')}] | "
+            f"[{f(r.slope_boot_lo, '+.4f')}, {f(r.slope_boot_hi, '+.4f')}] | "
+            f"{f(r.slope_se_independent, '.4f')} | {_hmax_number(r.h_max)}{flag} | "
+            f"{_hmax_number(r.h_max_lower)} | {f(r.h_tested_max, 'g')} | {r.interval_method} |"
+        )
+    lines += [
+        "",
+        "## Is a line the right model?",
+        "",
+        "Beside the line, the step model e = b for every h > 1 (one bias whatever h), and a "
+        "lack-of-fit test of each against the per-h means of e (generalised least squares with "
+        "the h = 1 mean's share of every level's covariance, Welch's correction for spreads "
+        "estimated per level). A "
+        "small p says the model misses the per-h means; both models have one parameter, so "
+        "the one with the smaller misfit is the one the data favour. h_max keeps the line's "
+        "definition.",
+        "",
+        "| measure | rule | line: lack-of-fit p | step b | step 95 % delta | step 95 % bootstrap | "
+        "step: lack-of-fit p | favoured |",
+        "|---|---|---|---|---|---|---|---|",
+    ]
+    for r in frame.itertuples(index=False):
+        lines.append(
+            f"| {r.measure} | {r.rule} | {f(r.line_lack_of_fit_p, '.3f')} | "
+            f"{f(r.step_bias, '+.4f')} | [{f(r.step_bias_lo, '+.4f')}, "
+            f"{f(r.step_bias_hi, '+.4f')}] | [{f(r.step_boot_lo, '+.4f')}, "
+            f"{f(r.step_boot_hi, '+.4f')}] | {f(r.step_lack_of_fit_p, '.3f')} | "
+            f"{favoured_text(r._asdict())} |"
         )
     return "\n".join(lines) + "\n"
+
+
+def _hmax_number(value: float | None) -> str:
+    if value is not None and math.isinf(value):
+        return "inf"
+    return number_or_dash(value, ".3f")
+
+
+def favoured_text(fit: dict[str, Any]) -> str:
+    """Which model the data favour, in words (``-`` where there is no test)."""
+    p_line, p_step = fit.get("line_lack_of_fit_p"), fit.get("step_lack_of_fit_p")
+    model = fit.get("favoured_model") or ""
+    if not model or p_line is None or not math.isfinite(p_line):
+        return "-"
+    other = "step" if model == "line" else "line"
+    p_model = p_line if model == "line" else p_step
+    p_other = p_step if model == "line" else p_line
+    if p_model < 0.05:
+        return f"neither fits (p < 0.05); {model} misses less"
+    if p_other >= 0.05:
+        return f"{model}, {other} not rejected either"
+    return f"{model} ({other} rejected, p = {p_other:.3f})"

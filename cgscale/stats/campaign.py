@@ -33,6 +33,7 @@ per-sample errors. So, for the first n samples (ordered by seed) at each h:
 
 from __future__ import annotations
 
+import functools
 import math
 from dataclasses import dataclass
 from fractions import Fraction
@@ -117,6 +118,12 @@ TREND_COLUMNS = (
 )
 
 
+@functools.lru_cache(maxsize=4096)
+def _rule_factor(rule: str, quantity: str, h: float, plane: bool) -> float:
+    """lambda(h) of a quantity under a rule (cached: every sample of a table asks for it)."""
+    return get_rule(rule).factor(quantity, h, plane=plane)
+
+
 @dataclass(frozen=True)
 class Measure:
     """A measure of the runs (a template's ``measures:`` entry) and its scaling quantity."""
@@ -164,7 +171,7 @@ class Measure:
     def factor(self, rule: str, h: float) -> float:
         if self.kept:
             return 1.0
-        return get_rule(rule).factor(self.quantity, h, plane=self.plane)
+        return _rule_factor(rule, self.quantity, float(h), self.plane)
 
     def describe(self, rule: str) -> str:
         return (

@@ -14,6 +14,7 @@ from matplotlib import ticker
 from matplotlib.axes import Axes
 from matplotlib.figure import Figure
 
+from cgscale.stats.bias_model import slope_range
 from cgscale.stats.campaign import Settings, is_reference
 
 STYLE = {
@@ -128,13 +129,14 @@ def fig_points_bias(bias: pd.DataFrame, keys: list[str], path: Path) -> Path:
 def fig_hmax(
     panels: list[tuple[str, pd.DataFrame, list[dict], dict[str, pd.DataFrame]]], path: Path
 ) -> Path:
-    """Per measure: every sample's signed error against h - 1 with the fitted e = a (h - 1),
-    its 95 % band and +-eps; below it the mean residual per h (the check of the model). One
-    shared y axis per row."""
+    """Per measure: every sample's signed error against h - 1 with the fitted line
+    e = a (h - 1) and its 95 % band (the wider of the delta and bootstrap intervals, the h = 1
+    reference counted), the step model e = b (dotted, with its interval) and +-eps; below it
+    the mean residual of the line per h (the check of the model); each panel its own y axis."""
     with matplotlib.style.context("default"), matplotlib.rc_context(STYLE):
         k = max(1, len(panels))
         fig = Figure(figsize=(3.4 * k, 5.2))
-        axes = fig.subplots(2, k, squeeze=False, sharey="row", height_ratios=[2, 1])
+        axes = fig.subplots(2, k, squeeze=False, height_ratios=[2, 1])
         for j, (name, points, fits, res) in enumerate(panels):
             top, bottom = axes[0][j], axes[1][j]
             for i, fit in enumerate(fits):
@@ -144,16 +146,27 @@ def fig_hmax(
                 if math.isfinite(fit["slope"]):
                     xmax = max(float(pts["h"].max() - 1.0), 1e-9)
                     xx = np.linspace(0.0, xmax * 1.1, 20)
-                    t = float(_t975(fit["n"] - 1))
-                    band = t * fit["slope_se"] * xx
-                    top.plot(xx, fit["slope"] * xx, "-", color=_colour(i), label=rule)
-                    top.fill_between(
-                        xx,
-                        fit["slope"] * xx - band,
-                        fit["slope"] * xx + band,
-                        color=_colour(i),
-                        alpha=0.15,
-                    )
+                    lo, hi = slope_range(fit)
+                    top.plot(xx, fit["slope"] * xx, "-", color=_colour(i), label=f"{rule}: line")
+                    top.fill_between(xx, lo * xx, hi * xx, color=_colour(i), alpha=0.15)
+                    step = fit.get("step_bias", math.nan)
+                    if math.isfinite(step):
+                        # the step model: one bias for every h > 1, with its delta interval
+                        xs = np.array(
+                            [max(float(pts["h"][pts["h"] > 1].min() - 1.0), 0.0), xmax * 1.1]
+                        )
+                        top.plot(
+                            xs, [step, step], ":", color=_colour(i), lw=1.4, label=f"{rule}: step"
+                        )
+                        top.fill_between(
+                            xs,
+                            fit["step_bias_lo"],
+                            fit["step_bias_hi"],
+                            color=_colour(i),
+                            alpha=0.08,
+                            hatch="//",
+                            lw=0,
+                        )
                     eps = fit["tolerance"]
                     top.axhline(eps, color="0.5", ls="--", lw=0.8)
                     top.axhline(-eps, color="0.5", ls="--", lw=0.8)
@@ -179,10 +192,43 @@ def fig_hmax(
         return _save_png_svg(fig, path)
 
 
-def _t975(df: int) -> float:
-    from scipy import stats as sps
-
-    return float(sps.t.ppf(0.975, df)) if df >= 1 else math.nan
+def fig_windows(table: pd.DataFrame, settings: Settings, path: Path) -> Path:
+    """The primary measure's answer against the end of the strain window: the slope a of
+    e = a (h - 1) (top) and the signed bias at the largest h (bottom), each with its 95 %
+    interval, one line per rule and series; the campaign's window marked."""
+    with matplotlib.style.context("default"), matplotlib.rc_context(STYLE):
+        fig = Figure(figsize=(6.4, 5.6))
+        top, bottom = fig.subplots(2, 1, sharex=True)
+        styles = ("-", "--", ":", "-.")
+        groups = list(table.groupby(["rule", "series"], sort=True))
+        rules = sorted(set(table["rule"]))
+        series = sorted(set(table["series"]))
+        for (rule, name), group in groups:
+            colour = _colour(rules.index(rule))
+            ls = styles[series.index(name) % len(styles)]
+            x = group["window_hi"].to_numpy(np.float64)
+            for ax, (mid, lo, hi) in (
+                (top, ("slope", "slope_lo", "slope_hi")),
+                (bottom, ("bias_largest", "bias_largest_lo", "bias_largest_hi")),
+            ):
+                ax.plot(x, group[mid], ls, color=colour, label=f"{rule}, {name}")
+                ax.fill_between(x, group[lo], group[hi], color=colour, alpha=0.12)
+        for ax in (top, bottom):
+            ax.axhline(0.0, color="0.3", lw=0.8)
+            ax.axvline(settings.window[1], color="0.5", ls="--", lw=0.8)
+        eps = settings.tolerance
+        bottom.axhline(eps, color="0.6", ls=":", lw=0.8)
+        bottom.axhline(-eps, color="0.6", ls=":", lw=0.8)
+        x_name = settings.measure.spec.x if settings.measure.spec is not None else "x"
+        bottom.set_xlabel(f"end of the window of {x_name} [-] (dashed: the campaign's)")
+        top.set_ylabel("slope a of e = a (h - 1) [-]")
+        largest = table["h_largest"].max() if len(table) else math.nan
+        bottom.set_ylabel(f"signed bias at h = {largest:g} [-]")
+        top.set_title(f"{settings.measure.name}: every window (95 % intervals)", fontsize=9)
+        if top.get_legend_handles_labels()[0]:
+            top.legend(fontsize=7)
+        fig.tight_layout()
+        return _save_png_svg(fig, path)
 
 
 def _column(samples: pd.DataFrame, run_id: str, settings: Settings) -> str:
@@ -575,4 +621,5 @@ __all__ = [
     "fig_points_bias",
     "fig_rules_error_vs_scale",
     "fig_state_vs_scale",
+    "fig_windows",
 ]

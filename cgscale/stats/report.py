@@ -60,6 +60,7 @@ from cgscale.stats.errors import NothingToReport
 from cgscale.stats.precision import error_tables
 from cgscale.stats.state import state_markdown, state_table, write_state
 from cgscale.stats.sweep import build_swept, sweep_points
+from cgscale.stats.windows import write_windows
 
 RESULTS_DIR = "results"
 MEASURES_DIR = "measures"
@@ -503,6 +504,7 @@ def _build_report(
     write_csv(state, results / "state.csv")
     write_text(results / "state.md", state_markdown(state, basis))
     files += [results / "state.csv", results / "state.md"]
+    files += write_windows(samples, curves, settings, results, figures=figures)
     unrecorded = sorted(k for k, v in states.items() if "error" in v)
     if unrecorded:
         notes.append(

@@ -35,6 +35,7 @@ COMBINED = (
     "bias.csv",
     "hmax.csv",
     "state.csv",
+    "windows.csv",
     "measures.csv",
     "cost.csv",
 )

@@ -18,7 +18,9 @@ setting, measure and h: n, the signed bias with its 95 % t-interval and the inte
 h = 1 reference's uncertainty, the spread of G_i / G_th and its N^-1/2 expectation),
 ``hmax.csv`` (per setting and measure: the slope of e = a (h - 1), h_max and h_max_lower),
 ``effects.csv`` (the difference in bias between two settings that differ in one cause only,
-with its Welch interval), ``causes.md`` (the tables) and ``fig_causes_bias.png`` / ``.svg``.
+with a cluster bootstrap interval over the seeds, which the W 3 m settings' packings share,
+and the smallest effect the comparison could detect), ``causes.md`` (the tables) and
+``fig_causes_bias.png`` / ``.svg``.
 Every statistic is cgscale's (:mod:`cgscale.stats.bias`).
 """
 
@@ -26,7 +28,6 @@ from __future__ import annotations
 
 import argparse
 import functools
-import math
 from pathlib import Path
 
 import matplotlib
@@ -35,10 +36,10 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt
 import numpy as np
 import pandas as pd
-from scipy import stats as sps
 
 from cgscale.deck.templates import resolve_template
 from cgscale.stats.bias import bias_table, h_max
+from cgscale.stats.bias_model import bias_difference, slope_range
 from cgscale.stats.campaign import Measure, Settings
 from cgscale.stats.columns import curve_units, gradient_unit, without_units
 from cgscale.stats.curve import fit_measure, number_or_dash
@@ -119,9 +120,11 @@ def main() -> None:
     args = parser.parse_args()
 
     bias_rows, hmax_rows = [], []
+    per_setting: dict[tuple[str, str], pd.DataFrame] = {}
     for label, boundary, law, width, folder in SETTINGS:
         for measure in MEASURES:
             samples = samples_of(folder, measure)
+            per_setting[(label, measure)] = samples
             settings = settings_for(measure, args.tolerance)
             bias = bias_table(samples, settings)
             bias.insert(0, "setting", label)
@@ -144,25 +147,25 @@ def main() -> None:
     bias.to_csv(HERE / "causes.csv", index=False, float_format="%.6g")
     hmax.to_csv(HERE / "hmax.csv", index=False, float_format="%.6g")
 
-    # one cause at a time: the difference in bias between two settings, Welch interval
+    # one cause at a time: the difference in bias between two settings; the seeds are
+    # resampled jointly (the W 3 m settings share their generated packings seed by seed)
     effects = []
-    for cause, with_, without in CONTRASTS:
+    for number, (cause, with_, without) in enumerate(CONTRASTS):
         for measure in MEASURES:
             for h in SCALES[1:]:
                 a = bias[
                     (bias["setting"] == with_) & (bias["measure"] == measure) & (bias["h"] == h)
-                ]
+                ].iloc[0]
                 b = bias[
                     (bias["setting"] == without) & (bias["measure"] == measure) & (bias["h"] == h)
-                ]
-                if a.empty or b.empty:
-                    continue
-                a, b = a.iloc[0], b.iloc[0]
-                d = float(a["bias"] - b["bias"])
-                sa, sb = float(a["bias_se_total"]), float(b["bias_se_total"])
-                se = math.hypot(sa, sb)
-                df = se**4 / (sa**4 / (a["n"] - 1) + sb**4 / (b["n"] - 1))
-                t = float(sps.t.ppf(0.975, df))
+                ].iloc[0]
+                contrast = bias_difference(
+                    per_setting[(with_, measure)],
+                    per_setting[(without, measure)],
+                    h,
+                    MEASURES[measure].factor("exact", h),
+                    seed=number * 1000 + int(h * 10),
+                )
                 effects.append(
                     {
                         "cause": cause,
@@ -172,9 +175,7 @@ def main() -> None:
                         "without": without,
                         "bias_with": float(a["bias"]),
                         "bias_without": float(b["bias"]),
-                        "difference": d,
-                        "difference_lo": d - t * se,
-                        "difference_hi": d + t * se,
+                        **contrast,
                     }
                 )
     effects = pd.DataFrame(effects)
@@ -207,27 +208,47 @@ def main() -> None:
         f"## h_max({args.tolerance:g}) per setting: e = a (h - 1) through the origin, "
         "h > 1 samples",
         "",
-        "| setting | measure | n | slope a +- se | h_max | h_max_lower | extrapolated |",
-        "|---|---|---|---|---|---|---|",
+        "The slope's 95 % interval counts the h = 1 reference's uncertainty (the wider of the "
+        "delta-method and bootstrap intervals, cgscale.stats.bias_model); h_max_lower from it.",
+        "",
+        "| setting | measure | n | slope a [95 % interval] | se(a) (independent) | h_max | "
+        "h_max_lower | extrapolated | line / step lack-of-fit p |",
+        "|---|---|---|---|---|---|---|---|---|",
     ]
     for r in hmax.itertuples():
+        lo, hi = slope_range(r._asdict())
         lines.append(
-            f"| {r.setting} | {r.measure} | {r.n} | {_f(r.slope)} +- {_f(r.slope_se, '.4f')} | "
+            f"| {r.setting} | {r.measure} | {r.n} | {_f(r.slope)} [{_f(lo)}, {_f(hi)}] | "
+            f"{_f(r.slope_se, '.4f')} ({_f(r.slope_se_independent, '.4f')}) | "
             f"{_f(r.h_max, '.2f')} | {_f(r.h_max_lower, '.2f')} | "
-            f"{'yes' if r.extrapolated else 'no'} |"
+            f"{'yes' if r.extrapolated else 'no'} | {_f(r.line_lack_of_fit_p, '.2f')} / "
+            f"{_f(r.step_lack_of_fit_p, '.2f')} |"
         )
     lines += [
         "",
-        "## One cause at a time: difference in signed bias (with minus without), "
-        "95 % Welch interval",
+        "## One cause at a time: difference in signed bias (with minus without)",
         "",
-        "| cause | measure | h | bias with | bias without | difference [interval] |",
-        "|---|---|---|---|---|---|",
+        "95 % cluster bootstrap interval: the seeds of both settings resampled jointly, so a "
+        "packing both share moves in both (correlation: of the paired gradients at that h, "
+        "over the seeds both have). Where the interval includes zero the difference is not "
+        "detected; 'smallest detectable' is the effect a 5 % test would find four times in "
+        "five, 2.8 times the difference's standard error.",
+        "",
+        "| cause | measure | h | bias with | bias without | difference [interval] | "
+        "correlation | smallest detectable | reading |",
+        "|---|---|---|---|---|---|---|---|---|",
     ]
     for r in effects.itertuples():
+        detected = r.difference_lo > 0 or r.difference_hi < 0
+        reading = (
+            "detected"
+            if detected
+            else f"not detected, smallest detectable {100 * r.smallest_detectable:.1f} %"
+        )
         lines.append(
             f"| {r.cause} | {r.measure} | {r.h:g} | {_f(r.bias_with)} | {_f(r.bias_without)} | "
-            f"{_f(r.difference)} [{_f(r.difference_lo)}, {_f(r.difference_hi)}] |"
+            f"{_f(r.difference)} [{_f(r.difference_lo)}, {_f(r.difference_hi)}] | "
+            f"{_f(r.correlation, '.2f')} | {_f(r.smallest_detectable, '.4f')} | {reading} |"
         )
     (HERE / "causes.md").write_text("\n".join(lines) + "\n", encoding="utf-8")
 

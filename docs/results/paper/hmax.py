@@ -1,15 +1,18 @@
-"""h_max(eps) and the signed bias of the paper study, from the committed samples alone.
+"""h_max(eps) and the signed bias of the paper study, from the committed samples and curves.
 
     .venv/bin/python docs/results/paper/hmax.py [--tolerance 0.05]
 
-Reads ``samples.csv`` (this folder: the gradient of every one of the 180 runs) and the
-paper's Table 3 (``paper_table3.csv``), and writes ``hmax.md`` and ``bias.csv`` beside them:
+Reads ``samples.csv`` and ``curves.csv.gz`` (this folder: every one of the 180 runs), the
+previous replicate's ``previous/samples.csv`` and the paper's Table 3 (``paper_table3.csv``),
+and writes beside them:
 
-- ours: the signed bias per h with its 95 % t-interval (and the h = 1 reference's uncertainty
-  propagated), and h_max(eps) of the model e = a (h - 1) fitted through the origin over every
-  sample with h > 1, with h_max_lower from a + t se(a) (cgscale.stats.bias);
-- the paper's: the same model fitted to its 20-sample averages (it gives no samples, so no
-  interval), e_h = (average of 20 - theory) / theory.
+- ``hmax.csv``, the h_max entries of ``summary.json`` and ``fig_hmax``: every measure refitted
+  from the curves (:func:`cgscale.stats.archive.refit_hmax`), the slope's interval with the
+  h = 1 reference's uncertainty (delta method and bootstrap), the step model and the
+  lack-of-fit tests (:mod:`cgscale.stats.bias_model`);
+- ``hmax.md``: those, the two replicates (pooled by a cluster bootstrap over the seeds they
+  share), the paper's own averages under the same model, and the signed bias per h;
+- ``bias.csv``: the signed bias per h of the primary measure.
 """
 
 from __future__ import annotations
@@ -20,7 +23,9 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
+from cgscale.stats.archive import refit_hmax
 from cgscale.stats.bias import bias_table, h_max, hmax_markdown, residuals
+from cgscale.stats.bias_model import slope_range
 from cgscale.stats.campaign import Measure, Settings
 from cgscale.stats.columns import with_gradient_units, without_gradient_units
 from cgscale.stats.curve import number_or_dash
@@ -32,44 +37,54 @@ def replicates(samples: pd.DataFrame, settings: Settings, tolerance: float) -> l
     """This study, the previous replicate (``previous/samples.csv``) and both pooled, and
     how much the same packing's gradient moves between the two.
 
-    Pooled, every sample keeps its own replicate's reference: the previous replicate's
-    gradients are rescaled so that its h = 1 mean equals this one's (e_i = G_i / (h^2 G_1) - 1
-    does not change under a common factor), then one fit runs over all 320 samples with h > 1.
+    The replicates are the same 180 packings (seeds) loaded twice, so they are not two
+    independent studies: pooled, every sample keeps its own replicate's h = 1 reference, and
+    the interval comes from a cluster bootstrap that resamples the seeds, each with all its
+    samples in both replicates.
     """
     path = HERE / "previous" / "samples.csv"
     if not path.is_file():
         return []
     previous = without_gradient_units(pd.read_csv(path), "N")
-    h1 = samples["h"] == 1.0
-    factor = (
-        samples.loc[h1, "gradient"].mean() / previous.loc[previous["h"] == 1.0, "gradient"].mean()
-    )
     pooled = pd.concat(
-        [samples, previous.assign(gradient=previous["gradient"] * factor)], ignore_index=True
+        [samples.assign(replicate="this"), previous.assign(replicate="previous")],
+        ignore_index=True,
     )
     lines = [
-        "## Two replicates",
+        "## Two replicates on the same packings",
         "",
-        "This study and the previous one (`previous/samples.csv`: the campaign loaded to 1 %),",
-        "and both pooled, each sample against its own replicate's h = 1 reference. The same",
-        "seeds give the same packings, but the loading starts at the next multiple of the dump",
-        "interval (5 % of the loading's steps, so another interval in each), i.e. after",
-        "preparations up to 1,400 steps apart, and from there the trajectories differ.",
+        "This study and the previous one (`previous/samples.csv`: the campaign loaded to 1 %).",
+        "The same seeds give the same packings, but the loading starts at the next multiple of",
+        "the dump interval (5 % of the loading's steps, so another interval in each), i.e. after",
+        "preparations up to 1,400 steps apart, and from there the trajectories differ. They",
+        "share their packings, so they are one study measured twice, not two: pooled, each",
+        "sample is divided by its own replicate's h = 1 mean and the interval resamples the",
+        "seeds (cluster bootstrap). How far an independent study (other packings) would move",
+        "cannot be read from them.",
         "",
-        "| replicate | samples | slope a +- se | h_max | h_max_lower |",
-        "|---|---|---|---|---|",
+        "| replicate | samples | slope a | se(a): delta / bootstrap | 95 % interval (wider) | "
+        "interval | h_max | h_max_lower |",
+        "|---|---|---|---|---|---|---|---|",
     ]
-    for label, frame in (("this study", samples), ("previous", previous), ("pooled", pooled)):
-        fit = h_max(frame, settings, tolerance, "exact")
+    f = number_or_dash
+    for label, frame, options in (
+        ("this study", samples, {}),
+        ("previous", previous, {}),
+        ("pooled", pooled, {"reference": "replicate", "cluster": "seed"}),
+    ):
+        fit = h_max(frame, settings, tolerance, "exact", **options)
+        lo, hi = slope_range(fit)
         lines.append(
-            f"| {label} | {fit['n']} | {fit['slope']:+.4f} +- {fit['slope_se']:.4f} | "
-            f"{fit['h_max']:.2f} | {fit['h_max_lower']:.2f} |"
+            f"| {label} | {fit['n']} | {fit['slope']:+.4f} | {f(fit['slope_se'], '.4f')} / "
+            f"{f(fit['slope_se_bootstrap'], '.4f')} | "
+            f"[{lo:+.4f}, {hi:+.4f}] | {fit['interval_method']} | {fit['h_max']:.2f} | "
+            f"{fit['h_max_lower']:.2f} |"
         )
     lines += [
         "",
-        "The same packing (seed) in both, tested after a slightly different delay (the loading",
-        "starts at a multiple of the dump interval): per h, the correlation of the paired",
-        "gradients, the spread of their ratio, and the spread between samples of this study.",
+        "The same packing (seed) in both, tested after a slightly different delay: per h, the",
+        "correlation of the paired gradients, the spread of their ratio, and the spread between",
+        "samples of this study.",
         "",
         "| h | pairs | correlation | sd of G / G_previous | sd of G_i / mean G (this study) |",
         "|---|---|---|---|---|",
@@ -95,8 +110,8 @@ def main() -> None:
     settings = Settings((0.0, 0.005), (5, 10, 20), ("exact",), hs, measure, None, args.tolerance)
     bias = bias_table(samples, settings)
     with_gradient_units(bias, "N").to_csv(HERE / "bias.csv", index=False, float_format="%.6g")
+    table = refit_hmax(HERE, "biaxial2d", markdown=False)
     fit = h_max(samples, settings, args.tolerance, "exact")
-    ours = pd.DataFrame([fit])
     res = residuals(samples, settings, fit).set_index("h")
 
     paper = pd.read_csv(HERE / "paper_table3.csv")
@@ -105,7 +120,7 @@ def main() -> None:
     theory = paper["theory_N_per_m"]
     e = ((paper["avg20_N_per_m"] - theory) / theory).to_numpy(np.float64)
     a = float((x * e).sum() / (x * x).sum())
-    lines = [hmax_markdown(ours).rstrip(), ""]
+    lines = [hmax_markdown(table).rstrip(), ""]
     lines += replicates(samples, settings, args.tolerance)
     lines += [
         "## The paper's Table 3, the same model on its 20-sample averages",
