@@ -45,6 +45,7 @@ SCRIPTS = [
         ],
     ),
     ("paper/windows.py", [], ["paper/windows.md", "paper/windows.csv"]),
+    ("paper/wave.py", [], ["paper/wave.md", "paper/wave.csv"]),
     (
         "paper/compare.py",
         ["RESULTS/paper", "--out", "RESULTS/paper"],
@@ -62,6 +63,7 @@ SCRIPTS = [
             "paper/rate_check/rate_check.md",
             "paper/rate_check/rate_check.csv",
             "paper/rate_check/slow_bias.csv",
+            "paper/rate_check/fast_slow_ratio.csv",
         ],
     ),
 ]

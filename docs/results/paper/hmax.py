@@ -145,6 +145,23 @@ def main() -> None:
             f"{f(r.ratio_sd_expected, '.4f')} | "
             f"{f(res.loc[r.h, 'residual'])} +- {f(res.loc[r.h, 'residual_se'], '.4f')} |"
         )
+    # does the spread grow as N^-1/2? the power of the particle count it follows
+    spread = bias[np.isfinite(bias["ratio_sd"])]
+    lines += [
+        "",
+        "The spread of G_i / G_th against the mean particle count N, a power law fitted by least",
+        "squares on log axes (counting predicts N^-0.5):",
+        "",
+        "| scale factors | power of N |",
+        "|---|---|",
+    ]
+    largest = float(spread["h"].max())
+    for label, part in (
+        (f"h < {largest:g}", spread[spread["h"] < largest]),
+        ("all", spread),
+    ):
+        power = np.polyfit(np.log(part["n_particles"]), np.log(part["ratio_sd"]), 1)[0]
+        lines.append(f"| {label} | {power:+.2f} |")
     (HERE / "hmax.md").write_text("\n".join(lines) + "\n", encoding="utf-8")
     print("\n".join(lines))
 

@@ -3,51 +3,41 @@
     python docs/results/rules/signed_bias.py docs/results/rules/hooke
 
 prints a Markdown table: for each measure, rule and h > 1, the mean over the samples of
-e_i = (G_i - G_theory) / G_theory with its 95 % t-interval (G_theory from table3.csv:
-lambda(h) x the mean h = 1 value of the same rule). A signed bias says whether coarse graining
-moves the answer, and which way; the folded mean |e_i| of errors.csv grows with the scatter
-between samples even when there is no bias.
+e_i = (G_i - G_theory) / G_theory (G_theory: lambda(h) x the mean h = 1 value of the same
+rule) with its 95 % interval that counts the uncertainty of that h = 1 mean (every e_i of a
+rule divides by it), as the report's ``measures/<name>/bias.csv`` holds it, and beside it
+the t-interval of the h samples alone, which does not. A signed bias says whether coarse
+graining moves the answer, and which way; the folded mean |e_i| of errors.csv grows with the
+scatter between samples even when there is no bias.
 """
 
 from __future__ import annotations
 
-import json
-import math
 import sys
 from pathlib import Path
 
 import pandas as pd
-from scipy import stats
-
-from cgscale.stats.columns import without_gradient_units
 
 
 def signed_bias(results: Path) -> pd.DataFrame:
     rows = []
-    summary = json.loads((results / "summary.json").read_text(encoding="utf-8"))
     for folder in sorted((results / "measures").iterdir()):
-        # tables of either spelling (gradient_N, or gradient before the units) by bare names
-        unit = summary["measures"][folder.name]["unit"]
-        samples = without_gradient_units(pd.read_csv(folder / "samples.csv"), unit)
-        table = without_gradient_units(pd.read_csv(folder / "table3.csv"), unit)
-        level = "system" if set(table["lambda_F"]) == {1.0} else "particle"
-        theory = {(r.rule, r.h): r.theory for r in table.itertuples()}
-        for (rule, h), group in samples.groupby(["rule", "h"]):
-            if h == 1:
-                continue
-            e = (group["gradient"] - theory[(rule, h)]) / theory[(rule, h)]
-            n = len(e)
-            half = stats.t.ppf(0.975, n - 1) * e.std(ddof=1) / math.sqrt(n) if n > 1 else math.nan
+        bias = pd.read_csv(folder / "bias.csv")
+        theory = next(c for c in bias.columns if c.startswith("theory"))
+        level = "system" if bias.groupby("rule")[theory].nunique().max() == 1 else "particle"
+        for r in bias[bias["h"] != 1].itertuples():
             rows.append(
                 {
                     "measure": folder.name,
                     "level": level,
-                    "rule": rule,
-                    "h": h,
-                    "n": n,
-                    "bias": e.mean(),
-                    "lo": e.mean() - half,
-                    "hi": e.mean() + half,
+                    "rule": r.rule,
+                    "h": r.h,
+                    "n": r.n,
+                    "bias": r.bias,
+                    "lo": r.bias_total_lo,
+                    "hi": r.bias_total_hi,
+                    "lo_alone": r.bias_lo,
+                    "hi_alone": r.bias_hi,
                 }
             )
     return pd.DataFrame(rows)
@@ -55,12 +45,15 @@ def signed_bias(results: Path) -> pd.DataFrame:
 
 def main() -> None:
     frame = signed_bias(Path(sys.argv[1]))
-    print("| measure | level | rule | h | n | signed bias [95 % t-interval] |")
-    print("|---|---|---|---|---|---|")
+    print(
+        "| measure | level | rule | h | n | signed bias [95 %, with the h = 1 reference] | "
+        "[t-interval of the h samples alone] |"
+    )
+    print("|---|---|---|---|---|---|---|")
     for r in frame.itertuples():
         print(
             f"| {r.measure} | {r.level} | {r.rule} | {r.h:g} | {r.n} | "
-            f"{r.bias:+.3f} [{r.lo:+.3f}, {r.hi:+.3f}] |"
+            f"{r.bias:+.3f} [{r.lo:+.3f}, {r.hi:+.3f}] | [{r.lo_alone:+.3f}, {r.hi_alone:+.3f}] |"
         )
     system = frame[frame["level"] == "system"]
     print()

@@ -9,7 +9,8 @@ contact force (thermo series) over [0, 0.1 %] and [0, 0.2 %] of axial strain wit
 t-interval over the seeds, the fits' mean R^2, the axial stress at the first recorded step
 of loading over the confining stress (the impact of the plate's start), the preparation's
 steps; and, for ``slow/``, the signed bias per h next to the paper study's at 0.025 1/s over
-the same window.
+the same window, and the ratio of the fast to the slow mean gradient per h
+(``fast_slow_ratio.csv``).
 """
 
 from __future__ import annotations
@@ -104,11 +105,13 @@ def rate_table() -> pd.DataFrame:
     return pd.DataFrame(rows).sort_values("rate_per_s", ascending=False)
 
 
-def slow_bias() -> pd.DataFrame | None:
-    """Signed bias per h of ``slow/`` beside the paper study's, over each window."""
+def slow_bias() -> tuple[pd.DataFrame, pd.DataFrame] | None:
+    """Signed bias per h of ``slow/`` beside the paper study's, over each window, and the
+    ratio of the fast to the slow mean gradient per h and window."""
     if not (HERE / "slow" / "curves.csv.gz").is_file():
         return None
     out = []
+    gradients_of: dict[tuple[str, float], pd.DataFrame] = {}
     for label, folder in (("0.001 1/s (slow/)", HERE / "slow"), ("0.025 1/s (paper)", PAPER)):
         curves = read_curves(folder)
         curves = curves[curves["h"].round(6).isin((1.0, 2.0, 4.0))]
@@ -117,6 +120,7 @@ def slow_bias() -> pd.DataFrame | None:
             samples = gradients(curves, window, ["run_id", "rule", "h", "seed"]).merge(
                 state, on="run_id"
             )
+            gradients_of[(label, window[1])] = samples
             settings = Settings(window, (6,), ("exact",), (1.0, 2.0, 4.0), MEASURE, SERIES)
             bias = bias_table(samples, settings)
             bias.insert(0, "loading", label)
@@ -126,7 +130,31 @@ def slow_bias() -> pd.DataFrame | None:
                 samples.groupby("h")["gradient"].mean().reindex(bias["h"]).to_numpy()
             )
             out.append(bias)
-    return pd.concat(out, ignore_index=True)
+    ratios = []
+    for window in SLOW_WINDOWS:
+        slow = gradients_of[("0.001 1/s (slow/)", window[1])]
+        fast = gradients_of[("0.025 1/s (paper)", window[1])]
+        for h in (1.0, 2.0, 4.0):
+            a = fast[fast["h"].round(6) == h]["gradient"]
+            b = slow[slow["h"].round(6) == h]["gradient"]
+            # the log of the ratio of two independent means, delta method, Welch dof
+            va = a.var(ddof=1) / len(a) / a.mean() ** 2
+            vb = b.var(ddof=1) / len(b) / b.mean() ** 2
+            dof = (va + vb) ** 2 / (va**2 / (len(a) - 1) + vb**2 / (len(b) - 1))
+            half = sps.t.ppf(0.975, dof) * math.sqrt(va + vb)
+            ratio = a.mean() / b.mean()
+            ratios.append(
+                {
+                    "window_hi": window[1],
+                    "h": h,
+                    "n_fast": len(a),
+                    "n_slow": len(b),
+                    "ratio": ratio,
+                    "ratio_lo": ratio * math.exp(-half),
+                    "ratio_hi": ratio * math.exp(half),
+                }
+            )
+    return pd.concat(out, ignore_index=True), pd.DataFrame(ratios)
 
 
 def main() -> None:
@@ -152,8 +180,10 @@ def main() -> None:
             f"{f(r['r2_0.2pct'], '.2f')} | {f(r['s_top_start'], '.3f')} | "
             f"{r['steps_preparation']:.0f} |"
         )
-    bias = slow_bias()
-    if bias is not None:
+    slow = slow_bias()
+    if slow is not None:
+        bias, ratios = slow
+        ratios.to_csv(HERE / "fast_slow_ratio.csv", index=False, float_format="%.6g")
         bias.to_csv(HERE / "slow_bias.csv", index=False, float_format="%.6g")
         lines += [
             "",
@@ -172,6 +202,23 @@ def main() -> None:
                 f"{r['gradient_mean_N']:.4g} | {r['r2_mean']:.2f} | "
                 f"{f(r['bias'], '+.3f')} [{f(r['bias_total_lo'], '+.3f')}, "
                 f"{f(r['bias_total_hi'], '+.3f')}] |"
+            )
+        lines += [
+            "",
+            "## The fast loading's gradient over the slow one's, per h",
+            "",
+            "Mean gradient at 0.025 1/s (the paper study, 20 seeds) over the mean at 0.001 1/s",
+            "(slow/, 6 seeds), thermo series, with a 95 % interval (the log of the ratio of two",
+            "means by the delta method, Welch degrees of freedom). If the loading's dynamics",
+            "scaled the same at every h, the ratio would be the same at every h.",
+            "",
+            "| window | h | n fast / slow | fast / slow [95 %] |",
+            "|---|---|---|---|",
+        ]
+        for r in ratios.to_dict("records"):
+            lines.append(
+                f"| [0, {100 * r['window_hi']:g} %] | {r['h']:g} | {r['n_fast']} / "
+                f"{r['n_slow']} | {r['ratio']:.2f} [{r['ratio_lo']:.2f}, {r['ratio_hi']:.2f}] |"
             )
     (HERE / "rate_check.md").write_text("\n".join(lines) + "\n", encoding="utf-8")
     print("\n".join(lines))
