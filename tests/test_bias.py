@@ -215,3 +215,39 @@ def test_h_max_is_flagged_beyond_the_tested_range() -> None:
     samples.loc[samples.index[::3], "gradient"] += 0.01  # a little scatter
     fit = h_max(samples, _settings(), 0.05, "exact")
     assert fit["h_max"] > 3.0 and fit["extrapolated"] is True
+
+
+def test_a_swept_report_pools_its_points_by_seed(tmp_path) -> None:
+    """The top of a swept report: every point's samples in one fit, each against its own
+    point's h = 1 mean, resampled by seed (the points share their seeds)."""
+    from cgscale.stats.sweep import _pooled_hmax
+
+    rng = np.random.default_rng(3)
+    summaries, frames = [], []
+    for k, friction in enumerate((0.3, 0.6)):
+        folder = tmp_path / f"p{k}"
+        (folder / "measures" / "m").mkdir(parents=True)
+        samples = _paper_like(rng, -0.02).assign(gradient=lambda f, k=k: f.gradient * (1 + k))
+        samples.rename(columns={"gradient": "gradient_Pa"}).to_csv(
+            folder / "measures" / "m" / "samples.csv", index=False
+        )
+        table = pd.DataFrame({"rule": "exact", "h": sorted(set(samples.h)), "lambda_F": 1.0})
+        table.to_csv(folder / "measures" / "m" / "table3.csv", index=False)
+        pd.DataFrame({"tolerance": [0.05]}).to_csv(folder / "hmax.csv", index=False)
+        summaries.append(({"material.friction": friction}, None, folder))
+        frames.append(samples.assign(point=str(k)))
+    pooled = _pooled_hmax(summaries)
+    assert pooled is not None and len(pooled) == 1
+    row = pooled.iloc[0]
+    direct = h_max(
+        pd.concat(frames, ignore_index=True),
+        _paper_settings(),
+        0.05,
+        "exact",
+        reference="point",
+        cluster="seed",
+    )
+    assert row["slope"] == pytest.approx(direct["slope"], rel=1e-12)
+    assert row["interval_method"] == "delta method + cluster bootstrap by seed"
+    assert row["n"] == 2 * 160 and row["n_reference"] == 2 * 20
+    assert _pooled_hmax(summaries[:1]) is None

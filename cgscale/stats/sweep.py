@@ -63,6 +63,74 @@ def _combined_curves(
     return gzip.compress(text.encode(), mtime=0)
 
 
+POOLED_CSV = "hmax_pooled.csv"
+POOLED_MD = "hmax_pooled.md"
+POOLED_NOTE = (
+    "# h_max(eps) pooled over the sweep points\n\n"
+    "Every point's samples in one fit, each divided by its own point's h = 1 mean; the points "
+    "share their seeds (and so, where the swept key does not change the packing, their "
+    "packings), so the bootstrap resamples whole seeds with all their samples at every point "
+    "(a cluster bootstrap). The answer averaged over the swept values: each point's own is in "
+    "hmax.csv.\n"
+)
+
+
+def _pooled_hmax(summaries: list[tuple[dict[str, Any], Any, Path]]) -> pd.DataFrame | None:
+    """h_max of every measure and rule over all points (cluster bootstrap by seed), or None
+    with fewer than two points."""
+    from cgscale.stats.bias import HMAX_COLUMNS, study_h_max
+    from cgscale.stats.bias_model import Study
+
+    if len(summaries) < 2:
+        return None
+    first = summaries[0][2] / "measures"
+    if not first.is_dir():
+        return None
+    rows = []
+    for measure in sorted(p.name for p in first.iterdir() if p.is_dir()):
+        frames = []
+        tolerance = 0.05
+        for point, _, folder in summaries:
+            where = folder / "measures" / measure
+            if not (where / "samples.csv").is_file() or not (where / "table3.csv").is_file():
+                continue
+            samples = pd.read_csv(where / "samples.csv")
+            table = pd.read_csv(where / "table3.csv")
+            value = next(
+                c
+                for c in samples.columns
+                if c.startswith("gradient") and not c.startswith(("gradient_se", "gradient_thermo"))
+            )
+            lam = {(r.rule, float(r.h)): float(r.lambda_F) for r in table.itertuples()}
+            frame = samples[["rule", "h", "seed"]].assign(
+                gradient=samples[value],
+                factor=[
+                    lam.get((r, float(h)), float("nan"))
+                    for r, h in zip(samples["rule"], samples["h"], strict=True)
+                ],
+                point=label(point),
+            )
+            frames.append(frame)
+            hmax = folder / "hmax.csv"
+            if hmax.is_file():
+                tolerance = float(pd.read_csv(hmax)["tolerance"].iloc[0])
+        if len(frames) < 2:
+            continue
+        pooled = pd.concat(frames, ignore_index=True)
+        for rule, group in pooled.groupby("rule", sort=True):
+            study = Study.of(
+                group, group["factor"].to_numpy(float), reference="point", cluster="seed"
+            )
+            rows.append(study_h_max(study, str(rule), measure, tolerance))
+    return pd.DataFrame(rows, columns=list(HMAX_COLUMNS)) if rows else None
+
+
+def _json_rows(frame: pd.DataFrame) -> list[dict[str, Any]]:
+    from cgscale.stats.report import _records
+
+    return _records(frame)
+
+
 def sweep_points(index: dict[str, Any]) -> list[dict[str, Any]]:
     """The sweep points of a campaign's runs, in order; ``[]`` for an unswept campaign."""
     seen: list[dict[str, Any]] = []
@@ -124,6 +192,13 @@ def build_swept(
 
         bias = pd.read_csv(results / "bias.csv")
         files.append(fg.fig_points_bias(bias, keys, results / "fig_points_bias_vs_scale.png"))
+    pooled = _pooled_hmax(summaries)
+    if pooled is not None:
+        from cgscale.stats.bias import hmax_markdown
+
+        write_csv(pooled, results / POOLED_CSV)
+        write_text(results / POOLED_MD, POOLED_NOTE + hmax_markdown(pooled).split("\n", 1)[1])
+        files += [results / POOLED_CSV, results / POOLED_MD]
     per_point = []
     h_max = []
     for point, summary, folder in summaries:
@@ -143,6 +218,7 @@ def build_swept(
         "points": per_point,
         "points_without_runs": skipped,
         "h_max": h_max,
+        "h_max_pooled": [] if pooled is None else _json_rows(pooled),
     }
     write_text(
         results / "summary.json", json.dumps(top, indent=2, sort_keys=True, allow_nan=False) + "\n"
