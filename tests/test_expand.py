@@ -99,11 +99,17 @@ def test_timestep_and_steps_from_physics(smoke) -> None:
     h1 = plans[0]
     assert h1.timestep == pytest.approx(0.1 * t_r, rel=1e-12)
     steps = h1.steps
-    # thermo every 1e-4 of strain, dumps every 5e-4, loading to 0.01 in whole dump intervals
+    # thermo every 1e-4 of strain, dumps every 5e-4, loading to 0.01 in whole dump intervals;
+    # the plate's ramp of 30 grain-wave transits H / sqrt(E / rho) in 20 stages falls half
+    # its duration behind a full-speed start, and the loading is longer by that
     assert steps["thermo"] == math.ceil(1e-4 / 0.01 / h1.timestep)
     assert steps["dump"] % steps["thermo"] == 0 and steps["loading"] % steps["dump"] == 0
-    final_strain = steps["loading"] * h1.timestep * 0.01
-    assert 0.01 <= final_strain < 0.01 + steps["dump"] * h1.timestep * 0.01
+    ramp = 30 * 2.4 / math.sqrt(100e6 / 2650.0)
+    assert steps["ramp_stage"] == math.ceil(ramp / 20 / h1.timestep)
+    ramp_steps = 20 * steps["ramp_stage"]
+    assert steps["loading_rest"] == steps["loading"] - ramp_steps
+    final_strain = (steps["loading"] - 0.5 * ramp_steps) * h1.timestep * 0.01
+    assert 0.01 <= final_strain < 0.01 + (steps["dump"] + 10) * h1.timestep * 0.01
     assert steps["growth"] == 5 * steps["growth_chunk"] and steps["growth_chunk"] % 10 == 0
     assert steps["consolidation_max"] == steps["check"] * steps["check_max"]
     h2 = plans[3]

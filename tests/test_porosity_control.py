@@ -45,6 +45,7 @@ def _controlled_campaign(tmp_path: Path) -> Path:
     raw["sample"]["porosity_basis"] = "global"
     raw["preparation"] = {"porosity_control": True}
     raw["loading"]["max_axial_strain"] = 0.0005
+    raw["loading"]["ramp_transits"] = 0  # the loading is a token one: the state is tested
     raw["analysis"].update(strain_window=[0.0, 0.0005], sample_counts=[2])
     raw["sweep"] = [{"material.friction": mu, "sample.porosity": n} for mu, n in POINTS]
     campaign = tmp_path / "control.yaml"

@@ -87,7 +87,11 @@ def test_curve_exact_mean_matches_the_raw_dump(reported: Path) -> None:
         ratio = both["fn_mean"] / both["fn_mean_exact"]
         assert ((ratio - 1).abs() < 0.02).all()
         assert ((ratio - 1).abs() > 1e-6).any()
-        assert curve["strain"].is_monotonic_increasing
+        # the plate only moves down, but for its first steps, when its servo leaves the
+        # consolidation's control: up to about 1 micrometre back (8e-7 of strain seen at
+        # h = 2), then forward at the ramp's first speed
+        assert (curve["strain"].diff().dropna() > -1e-6).all()
+        assert curve["strain"].iloc[-1] > 0.9 * 0.01  # tiny.yaml loads to 1 %
         assert abs(curve["strain"].iloc[0]) < 1e-9  # first dump frame: loading start
 
 
@@ -102,10 +106,18 @@ def test_curve_thermo_rows_are_the_loading_rows_without_boundary(reported: Path)
     assert thermo["step"].tolist() == loading["Step"].astype(int).tolist()
     np.testing.assert_allclose(thermo["s_top"], loading["s_top"], rtol=1e-11)
     np.testing.assert_allclose(thermo["n_contacts"], loading["nc"], rtol=0)
-    # the boundary row (doubled wall forces) is not in the curve's stresses
-    first = log[(log["phase"] == 3) & log["boundary"]]
-    assert len(first) == 1
-    assert int(first["Step"].iloc[0]) not in thermo["step"].tolist()
+    # the boundary rows (doubled wall forces: the first row of every run, one per stage of
+    # the plate's ramp and the loading's start) are not in the curve's stresses: at a step
+    # shared with the run before, its last row is
+    boundary = log[(log["phase"] == 3) & log["boundary"]]
+    assert len(boundary) == 1 + 20  # the loading's start and the ramp's 20 stages
+    shared = thermo.set_index("step")
+    for row in boundary.itertuples():
+        step = int(row.Step)
+        if step in shared.index:
+            assert shared.loc[step, "s_top"] == pytest.approx(row.s_top / 2, rel=0.05)
+        else:
+            assert step == int(boundary["Step"].iloc[0])  # the start: no run before in phase 3
 
 
 # ---------------------------------------------------------------- samples, table 3, errors
@@ -307,7 +319,12 @@ def test_windows_scan_every_window_and_the_campaigns(reported: Path) -> None:
     grads = {}
     for run_id in samples["run_id"]:
         curve = read_curve(reported / "runs" / run_id)
-        inside = curve[curve["fn_mean"].notna() & (curve["strain"] <= row["window_hi"] + TOL)]
+        strain = curve["strain"]
+        inside = curve[
+            curve["fn_mean"].notna()
+            & (strain >= WINDOW[0] - TOL)
+            & (strain <= row["window_hi"] + TOL)
+        ]
         grads[run_id] = own_fit(inside["strain"].to_numpy(), inside["fn_mean"].to_numpy())[0]
     g = samples["run_id"].map(grads)
     ref = g[samples["h"] == 1].mean()

@@ -112,6 +112,14 @@ def run_command(
     out: OutOption = Path("runs"),
     workers: WorkersOption = None,
     retries: Annotated[int, typer.Option(help="Rerun a failed run up to K more times.")] = 0,
+    keep_going: Annotated[
+        bool,
+        typer.Option(
+            "--keep-going",
+            help="Run every run even when the first ones fail alike (by default the campaign "
+            "stops starting runs after its first 2 fail for the same reason).",
+        ),
+    ] = False,
     quiet: Annotated[bool, typer.Option("--quiet", help="Plain lines, no progress bar.")] = False,
     dry_run: Annotated[
         bool,
@@ -159,6 +167,7 @@ def run_command(
                 retries=retries,
                 liggghts=binary,
                 on_event=display.handle,
+                keep_going=keep_going,
             )
             current[:] = [runner]
             if stopped:
@@ -179,6 +188,8 @@ def run_command(
             else:
                 result = runner_for(spec).run()
     display.summary(result)
+    if result.stopped:
+        typer.secho(f"error: {result.campaign_dir}: {result.stopped}", fg="red", err=True)
     if decisions:
         from cgscale.dispatch.adaptive import summary_lines
 

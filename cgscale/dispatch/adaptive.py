@@ -178,7 +178,7 @@ def adaptive_campaign(
     def run_round(current: CampaignSpec) -> bool:
         result = runner_for(current).run()
         last["result"] = result
-        return not getattr(result, "interrupted", False)
+        return not getattr(result, "interrupted", False) and not getattr(result, "stopped", None)
 
     def measure_round() -> list[tuple[str, dict[str, Any], float, int, float]]:
         try:

@@ -6,12 +6,18 @@
 - :meth:`LocalCampaign.stop` (called from the SIGINT/SIGTERM handler of the CLI) stops every
   running LIGGGHTS, whose runs are recorded as interrupted, and starts nothing new.
 - The campaign lock refuses a second concurrent run on the same directory.
+- **Fail fast**: when the first :data:`FAIL_FAST_RUNS` runs to finish in a ``cgscale run`` all
+  fail for the same deterministic reason (the same message once its numbers are set aside:
+  a porosity the material cannot hold, a deck error; not a timeout, a signal or an
+  interruption) and none has succeeded, no new run is started: the running ones finish,
+  :attr:`CampaignResult.stopped` says why in one line. ``keep_going=True`` runs them all.
 
 Progress is reported through a callback of :class:`Event` objects; the CLI draws it.
 """
 
 from __future__ import annotations
 
+import re
 import statistics
 import threading
 import time
@@ -25,6 +31,23 @@ from cgscale.dispatch.errors import DispatchError, RecordError
 from cgscale.dispatch.lock import acquire
 from cgscale.dispatch.run_one import RunOutcome, run_one
 from cgscale.spec.models import CampaignSpec
+
+#: the first this many finished runs failing alike stop the campaign (unless keep_going)
+FAIL_FAST_RUNS = 2
+_NUMBER = re.compile(r"[-+]?(?:\d+\.?\d*|\.\d+)(?:[eE][-+]?\d+)?")
+
+
+def failure_shape(outcome: RunOutcome | None, error: str | None = None) -> str | None:
+    """The reason of a failure with its numbers set aside, or None if it need not repeat
+    (a timeout, a signal, an interruption: the machine's, not the campaign's)."""
+    if error is not None:
+        return None  # a record cgscale could not trust: not the simulation's
+    if outcome is None or outcome.status != "failed" or not outcome.reason:
+        return None
+    record = outcome.record or {}
+    if record.get("timed_out") or record.get("signal"):
+        return None
+    return _NUMBER.sub("#", outcome.reason)
 
 
 @dataclass(frozen=True)
@@ -105,6 +128,8 @@ class CampaignResult:
     interrupted: bool
     took_over_from: dict | None
     wall_s: float
+    stopped: str | None = None
+    """Why no new run was started (fail fast), in one line; None when every run was tried."""
 
     @property
     def failures(self) -> list[RunResult]:
@@ -131,8 +156,11 @@ class LocalCampaign:
         retries: int = 0,
         liggghts: str = "liggghts",
         on_event: Callable[[Event], None] | None = None,
+        keep_going: bool = False,
     ) -> None:
         self.spec = spec
+        self.keep_going = keep_going
+        self._stopped: str | None = None
         self.out = out
         self.workers = spec.execution.workers if workers is None else workers
         if self.workers < 1:
@@ -204,6 +232,7 @@ class LocalCampaign:
                 interrupted=self.stopping,
                 took_over_from=lock.previous,
                 wall_s=time.monotonic() - t0,
+                stopped=self._stopped,
             )
 
     def _execute(
@@ -211,10 +240,33 @@ class LocalCampaign:
     ) -> None:
         attempts: dict[str, int] = {}
         queue = list(todo)
+        first: list[str | None] = []  # the shapes of the first runs to finish, None if done
+
+        def judge(shape: str | None, reason: str | None) -> None:
+            """Fail fast: the first FAIL_FAST_RUNS to finish failed alike, none succeeded."""
+            if self.keep_going or len(first) >= FAIL_FAST_RUNS:
+                return
+            first.append(shape)
+            if (
+                len(first) == FAIL_FAST_RUNS
+                and first[0] is not None
+                and all(f == first[0] for f in first)
+                and queue
+            ):
+                self._stopped = (
+                    f"stopped after the first {FAIL_FAST_RUNS} runs failed alike ({reason}); "
+                    f"{len(queue)} runs not started; --keep-going runs them anyway"
+                )
+
         with ThreadPoolExecutor(max_workers=self.workers, thread_name_prefix="cgscale-run") as pool:
             active: dict[Future[RunOutcome], Rendered] = {}
             while queue or active:
-                while queue and len(active) < self.workers and not self.stopping:
+                while (
+                    queue
+                    and len(active) < self.workers
+                    and not self.stopping
+                    and self._stopped is None
+                ):
                     run = queue.pop(0)
                     attempts[run.plan.run_id] = attempts.get(run.plan.run_id, 0) + 1
                     active[pool.submit(self._attempt, run, progress)] = run
@@ -230,8 +282,11 @@ class LocalCampaign:
                         results[rid] = RunResult(run, None, attempts[rid], error=str(exc))
                         progress.failed += 1
                         self._emit("failed", run, None, progress)
+                        judge(None, None)
                         continue
                     cost = expected_cost(run)
+                    if outcome.status != "interrupted" and attempts[rid] == 1:
+                        judge(failure_shape(outcome), outcome.reason)
                     if outcome.status == "done":
                         progress.done += 1
                         progress.wall_times.append(float(outcome.record.get("wall_s") or 0.0))

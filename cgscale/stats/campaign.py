@@ -43,6 +43,7 @@ from typing import Any
 import numpy as np
 import pandas as pd
 
+from cgscale.deck.expressions import ExpressionError, evaluate
 from cgscale.errors import CgscaleError
 from cgscale.layout import (
     CAMPAIGN_INDEX,
@@ -55,8 +56,10 @@ from cgscale.layout import (
 from cgscale.scaling.rules import get_rule
 from cgscale.stats.curve import (
     MeasureSpec,
+    analysis_declarations,
     build_curve,
     fit_measure,
+    read_statepoint,
     write_curve,
 )
 from cgscale.stats.errors import StatsError
@@ -389,6 +392,12 @@ def analyse_runs(
             write_curve(run_dir, curve)
         curves[entry.run_id] = curve
         out.append(entry)
+        state_columns = _state_columns(run_dir, entry.run_id, states, write)
+        values = window_values(run_dir, curve, settings.window)
+        if states is not None and values:
+            state = states.setdefault(entry.run_id, {})
+            if "error" not in state:
+                state["values"] = {**(state.get("values") or {}), **values}
         rows.append(
             {
                 "run_id": entry.run_id,
@@ -404,14 +413,47 @@ def analyse_runs(
                 "rel_error": math.nan,
                 "n_particles": entry.n_particles,
                 "wall_s": entry.wall_s,
-                **_state_columns(run_dir, entry.run_id, states, write),
+                **state_columns,
+                **values,
             }
         )
-    samples = pd.DataFrame(rows, columns=list(SAMPLE_COLUMNS))
+    extra = list(dict.fromkeys(k for row in rows for k in row if k not in SAMPLE_COLUMNS))
+    samples = pd.DataFrame(rows, columns=[*SAMPLE_COLUMNS, *extra])
     samples["n_particles"] = samples["n_particles"].astype("Int64")
     samples["n_points"] = samples["n_points"].astype("Int64")
     samples = samples.sort_values(["rule", "h", "seed", "run_id"], kind="stable")
     return samples.reset_index(drop=True), curves, out
+
+
+def window_values(
+    run_dir: Path, curve: pd.DataFrame, window: tuple[float, float]
+) -> dict[str, float]:
+    """The template's ``state.window_values`` of one run: expressions over its parameters,
+    the value of each of its measures over the analysis window (by the measure's name) and
+    ``window_start`` / ``window_end``, in declaration order (each may use the ones before);
+    NaN where one cannot be computed (a measure with too few points, a negative root)."""
+    record = read_statepoint(run_dir)
+    decl = analysis_declarations(run_dir, record)
+    wanted = dict((decl.get("state") or {}).get("window_values") or {})
+    if not wanted:
+        return {}
+    params = dict((record.get("statepoint") or {}).get("parameters") or {})
+    scope: dict[str, Any] = {**params, "window_start": window[0], "window_end": window[1]}
+    for name, data in dict(decl.get("measures") or {}).items():
+        spec = MeasureSpec.from_json(str(name), dict(data))
+        try:
+            scope[str(name)] = fit_measure(curve, spec, window, where=run_dir).value
+        except CgscaleError:
+            scope[str(name)] = math.nan
+    out: dict[str, float] = {}
+    for name, text in wanted.items():
+        try:
+            value = float(evaluate(str(text), scope))
+        except (ExpressionError, ValueError, ZeroDivisionError, TypeError):
+            value = math.nan
+        out[str(name)] = value
+        scope[str(name)] = value
+    return out
 
 
 def _state_columns(

@@ -208,14 +208,14 @@ def read_statepoint(run_dir: Path) -> dict[str, Any]:
 
 
 def analysis_declarations(run_dir: Path, record: dict[str, Any] | None = None) -> dict[str, Any]:
-    """The run's ``curve``, ``measures``, ``thermo`` and ``verify`` declarations.
+    """The run's ``curve``, ``measures``, ``thermo``, ``verify`` and ``state`` declarations.
 
     Written into ``statepoint.json`` at render time; a run rendered before they were is
     analysed with the declarations of the built-in template of the same name.
     """
     record = record if record is not None else read_statepoint(run_dir)
     if isinstance(record.get("curve"), dict) and record["curve"]:
-        return {k: record.get(k) or {} for k in ("curve", "measures", "thermo", "verify")}
+        return {k: record.get(k) or {} for k in ("curve", "measures", "thermo", "verify", "state")}
     from cgscale.deck.templates import resolve_template
 
     name = str((record.get("statepoint") or {}).get("template", ""))
@@ -270,11 +270,14 @@ def build_curve(run_dir: str | Path) -> pd.DataFrame:
     if missing:
         raise StatsError(run_dir / LOG_FILE, f"thermo output lacks {', '.join(missing)}")
     loading = log[(log[phase_column] == decl.get("phase")) & log["Step"].between(start, end)]
-    loading = loading.sort_values("Step", kind="stable").drop_duplicates("Step", keep="last")
+    loading = loading.sort_values("Step", kind="stable")
+    # x at every step (a boundary row's x is right, only its wall forces are doubled); the
+    # rows are the others: a run's last row, not the next run's first at the same step
+    x_rows = loading.drop_duplicates("Step", keep="last")
     x_source = columns.get(x_name)
-    strain_steps = loading["Step"].to_numpy(dtype=np.float64)
-    strain_values = loading[x_source].to_numpy(dtype=np.float64) if x_source is not None else None
-    rows = loading[~loading[BOUNDARY_COLUMN].astype(bool)]
+    strain_steps = x_rows["Step"].to_numpy(dtype=np.float64)
+    strain_values = x_rows[x_source].to_numpy(dtype=np.float64) if x_source is not None else None
+    rows = loading[~loading[BOUNDARY_COLUMN].astype(bool)].drop_duplicates("Step", keep="last")
     curve = pd.DataFrame({"step": rows["Step"].to_numpy(dtype=np.int64)})
     for name, source in columns.items():
         curve[name] = rows[source].to_numpy(dtype=np.float64)

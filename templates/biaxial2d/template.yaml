@@ -84,6 +84,16 @@ keys:
       confining_stress: {unit: Pa, gt: 0, help: lateral stress held by the servo walls}
       axial_strain_rate: {unit: 1/s, gt: 0}
       max_axial_strain: {unit: "1", gt: 0, lt: 1}
+      ramp_transits:
+        unit: "1"
+        ge: 0
+        default: 30
+        help: >-
+          the loading plate accelerates to its speed over this many transit times of a bar
+          wave in the grains across the sample height, H / sqrt(E / rho), in 20 equal steps
+          of its speed (a start without impact; the packing's own wave is slower, about 6
+          times at porosity 0.2: docs/results/paper/wave.md, so the default is about 5 of
+          its transits); 0: the plate starts at full speed
       lateral_servo:
         choices: [proportional, pid]
         default: proportional
@@ -108,12 +118,13 @@ keys:
       kinetic_energy_tolerance:
         unit: "1"
         gt: 0
-        lt: 1
         default: 0.01
         help: >-
           kinetic energy of the load-bearing particles (>= 2 contacts) over the kinetic
-          energy they would have moving at the loading velocity; 0.01 means an rms velocity
-          below a tenth of it
+          energy they would have moving at sigma_c / sqrt(rho E), the particle velocity of a
+          wave that carries the confining stress through the grains (a scale of the
+          confinement and the material, not of the loading: the preparation does not depend
+          on the loading rate); 0.01 means an rms velocity below a tenth of it
   preparation:
     help: how the sample is brought to the state it is tested in (growth and consolidation)
     keys:
@@ -332,9 +343,14 @@ parameters:
   check_interval:     {quantity: time, level: system,
                        from: "(1.0 if preparation.porosity_control else 2.0) * transit_time(sample.height, contact_modulus(material, sample), material.density)",
                        doc: "consolidation criteria checked at this interval: 2 wave transit times, 1 under porosity control"}
+  ramp_duration:      {quantity: time, level: system,
+                       from: "loading.ramp_transits * transit_time(sample.height, contact_modulus(material, sample), material.density)",
+                       doc: "the loading plate's speed rises to rate x H over this time, in ramp_stages equal steps"}
+  ramp_stages:        {unit: "1", level: system, from: 20,
+                       doc: "the steps of the plate's speed in its ramp (each a twentieth of the full speed)"}
   loading_duration:   {quantity: time, level: system,
-                       from: loading.max_axial_strain / loading.axial_strain_rate,
-                       doc: "max_axial_strain / axial_strain_rate"}
+                       from: "loading.max_axial_strain / loading.axial_strain_rate + 0.5 * loading.ramp_transits * transit_time(sample.height, contact_modulus(material, sample), material.density)",
+                       doc: "max_axial_strain / axial_strain_rate, and half the ramp (the strain the plate's ramp falls behind a full-speed start)"}
   thermo_interval:    {quantity: time, level: system,
                        from: "(output.thermo_strain_interval or (1 / 100) * loading.max_axial_strain) / loading.axial_strain_rate",
                        doc: "output.thermo_strain_interval / axial_strain_rate"}
@@ -343,9 +359,17 @@ parameters:
                        doc: "output.dump_strain_interval / axial_strain_rate"}
   stress_tolerance:   {unit: "1", level: system, from: consolidation.stress_tolerance}
   kinetic_energy_tolerance: {unit: "1", level: system, from: consolidation.kinetic_energy_tolerance}
+  quiet_velocity:     {quantity: velocity, level: system,
+                       from: "loading.confining_stress / sqrt(material.density * contact_modulus(material, sample))",
+                       doc: "the velocity scale of the consolidation's kinetic-energy criterion, sigma_c / sqrt(rho E): the particle velocity of a wave carrying the confining stress through the grains"}
 
 # Requirements on one run's scaled parameters, checked before it is rendered.
 render_checks:
+  - require: ramp_duration < max_axial_strain / axial_strain_rate
+    message: >-
+      the plate's ramp ({ramp_duration:.3g} s, loading.ramp_transits) must end before
+      max_axial_strain is reached ({max_axial_strain / axial_strain_rate:.3g} s at full
+      speed); lower loading.ramp_transits or load further
   - require: max(servo_velocity, preparation_servo_velocity) < neighbor_skin / (2.0 * timestep)
     message: >-
       servo velocity {max(servo_velocity, preparation_servo_velocity):.3g} m/s must stay below skin / (2 dt) =
@@ -379,6 +403,8 @@ steps:
   probe: ceil_steps(probe_interval / timestep)
   probe_max: ceil_steps(consolidation_max_duration / (probe * timestep))
   loading: ceil_steps(loading_duration / (dump * timestep)) * dump
+  ramp_stage: "ceil_steps(ramp_duration / (ramp_stages * timestep)) if ramp_duration > 0 else 0"
+  loading_rest: loading - ramp_stage * ramp_stages
 
 # The run's time step, its inertial number I = rate d sqrt(rho / p) (quasi-static <= 1e-3)
 # and the most steps it can take (for the ETA: growth, the longest consolidation, loading).
@@ -498,7 +524,25 @@ state:
   contacts: {file: contacts.dump, id1: "c_pgl[1]", id2: "c_pgl[2]", overlap: "c_pgl[7]"}
   stresses: {s_left: confining_stress, s_right: confining_stress, s_top: confining_stress,
              s_bot: confining_stress}
-  values: {kinetic_energy_ratio: "(vrms_c / (axial_strain_rate * h_s)) ** 2"}
+  values: {kinetic_energy_ratio: "(vrms_c / quiet_velocity) ** 2"}
+  # values of the analysis window, per run (columns of samples.csv, rows of state.md):
+  # expressions over the run's parameters, its measures' values over the window (by name)
+  # and window_start / window_end. The transit time of the packing's wave across the
+  # sample, from its own stiffness: c = sqrt(M / rho_b), M the deviator stress's gradient
+  # (a bar modulus at constant lateral stress, so a lower bound of the wave's speed and an
+  # upper bound of the transit time), rho_b = rho (1 - target porosity); and how many
+  # transits the window spans in time (the plate's ramp counted: the strain eps is reached
+  # at eps / rate + ramp / 2 after the ramp, at sqrt(2 eps ramp / rate) during it).
+  window_values:
+    transit_time_s: "height / sqrt(deviator_stress / (density * (1 - porosity)))"
+    window_transits: >-
+      (((window_end / axial_strain_rate + 0.5 * ramp_duration
+         if window_end >= 0.5 * axial_strain_rate * ramp_duration
+         else sqrt(2 * window_end * ramp_duration / axial_strain_rate))
+        - (window_start / axial_strain_rate + 0.5 * ramp_duration
+           if window_start >= 0.5 * axial_strain_rate * ramp_duration
+           else sqrt(2 * window_start * ramp_duration / axial_strain_rate)))
+       / transit_time_s)
   steps:
     growth: growth_done.step
     consolidation: consolidation_done.step - growth_done.step
