@@ -91,3 +91,14 @@ def replace_dir(new: Path, target: Path) -> None:
             os.replace(old, target)
         raise
     shutil.rmtree(old, ignore_errors=True)
+
+
+def _fast_yaml_loader() -> type:
+    import yaml
+
+    return getattr(yaml, "CSafeLoader", yaml.SafeLoader)
+
+
+#: PyYAML's safe loader in C (libyaml) where it is built in, else the Python one: the same
+#: documents, parsed 10-20 times faster (templates and rules are read at every command).
+FAST_LOADER = _fast_yaml_loader()

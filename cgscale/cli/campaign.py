@@ -200,7 +200,8 @@ def run_command(
     if any(r.status == "done" for r in result.results):
         with reporting():
             report = build_report(result.campaign_dir)
-        typer.echo(f"report: {report.results_dir} ({len(report.files)} files)")
+        kept = ", unchanged inputs: kept" if report.cached else ""
+        typer.echo(f"report: {report.results_dir} ({len(report.files)} files{kept})")
     if not result.all_done:
         raise typer.Exit(1)
 

@@ -37,16 +37,26 @@ def report(
     figures: Annotated[
         bool, typer.Option("--figures/--no-figures", help="Draw Figures 4-6.")
     ] = True,
+    force: Annotated[
+        bool,
+        typer.Option(
+            "--force",
+            help="Rebuild even if results/ was built from the same inputs (results/inputs.json).",
+        ),
+    ] = False,
 ) -> None:
     """Rebuild CAMPAIGN_DIR/results/ (Table 3, errors, Figures 4-6) from the runs; idempotent."""
     from cgscale.stats import build_report
 
     with reporting():
         log_campaign(campaign_dir)
-        summary = build_report(campaign_dir, measure=measure, series=series, figures=figures)
+        summary = build_report(
+            campaign_dir, measure=measure, series=series, figures=figures, force=force
+        )
     typer.echo(
         f"{summary.results_dir}: {summary.n_used} runs used, {len(summary.excluded)} excluded, "
         f"measure {summary.measure}"
+        + (" (unchanged inputs: kept as built; --force rebuilds)" if summary.cached else "")
     )
     for entry in summary.excluded:
         typer.echo(

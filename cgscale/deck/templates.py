@@ -52,6 +52,7 @@ from cgscale.deck.schema import (
     check_names,
 )
 from cgscale.errors import TemplateError, UnknownNameError
+from cgscale.fileio import FAST_LOADER
 from cgscale.scaling.engine import ParameterDecl
 from cgscale.scaling.quantities import catalogue
 
@@ -228,7 +229,7 @@ def _merge(base: Any, own: Any) -> Any:
 def _read_raw(path: Path) -> dict[str, Any]:
     reader = Reader(path)
     try:
-        raw = yaml.safe_load((path / TEMPLATE_FILE).read_text(encoding="utf-8"))
+        raw = yaml.load((path / TEMPLATE_FILE).read_text(encoding="utf-8"), Loader=FAST_LOADER)
     except (OSError, yaml.YAMLError) as exc:
         raise reader.fail("", f"cannot read ({' '.join(str(exc).split())})") from None
     return reader.mapping(raw, "")

@@ -9,6 +9,7 @@ from importlib import resources
 import yaml
 
 from cgscale.errors import RuleError, UnknownNameError
+from cgscale.fileio import FAST_LOADER
 from cgscale.units import Dimension
 
 
@@ -32,7 +33,7 @@ class QuantityKind:
 def catalogue() -> dict[str, QuantityKind]:
     """Every named quantity, in file order."""
     source = resources.files("cgscale.scaling").joinpath("quantities.yaml")
-    raw = yaml.safe_load(source.read_text(encoding="utf-8"))
+    raw = yaml.load(source.read_text(encoding="utf-8"), Loader=FAST_LOADER)
     kinds: dict[str, QuantityKind] = {}
     for name, entry in raw.items():
         unit = str(entry["unit"])

@@ -26,6 +26,7 @@ from pathlib import Path
 import yaml
 
 from cgscale.errors import RuleError, UnknownNameError
+from cgscale.fileio import FAST_LOADER
 from cgscale.scaling.quantities import catalogue, lineage, quantity
 from cgscale.units import Dimension
 
@@ -133,7 +134,7 @@ def rules_dir() -> Path:
 def _load_rule_file(path: Path) -> Rule:
     where = str(path)
     try:
-        raw = yaml.safe_load(path.read_text(encoding="utf-8"))
+        raw = yaml.load(path.read_text(encoding="utf-8"), Loader=FAST_LOADER)
     except yaml.YAMLError as exc:
         raise RuleError(where, f"not valid YAML ({exc})") from None
     if not isinstance(raw, dict):

@@ -22,7 +22,9 @@ Each run's ``curve.csv`` is (re)written into its run directory.
 
 from __future__ import annotations
 
+import functools
 import gzip
+import hashlib
 import json
 import math
 import shutil
@@ -112,6 +114,8 @@ class ReportSummary:
     excluded: tuple[cs.RunEntry, ...]
     files: tuple[Path, ...]
     notes: tuple[str, ...] = field(default_factory=tuple)
+    cached: bool = False
+    """True when ``results/`` was already built from the same inputs and was kept."""
 
     @property
     def n_used(self) -> int:
@@ -403,6 +407,75 @@ def _measure_files(
     return record, files, samples, entries, notes
 
 
+#: ``results/inputs.json``: the hash of what the results were built from, and the summary
+INPUTS_FILE = "inputs.json"
+#: the files of a run directory the report itself writes (not inputs of the report)
+REPORT_WRITES = frozenset({"curve.csv", "state.json"})
+
+
+@functools.lru_cache(maxsize=1)
+def _code_digest() -> str:
+    """sha256 of cgscale's own source (what the numbers are computed by), read once."""
+    root = Path(__file__).resolve().parents[1]
+    digest = hashlib.sha256(__version__.encode())
+    for path in sorted(root.rglob("*.py")):
+        digest.update(path.relative_to(root).as_posix().encode())
+        digest.update(path.read_bytes())
+    return digest.hexdigest()
+
+
+def report_inputs_key(campaign_dir: Path, options: dict[str, Any]) -> str:
+    """The hash of everything ``results/`` is computed from: cgscale's version and source,
+    the report's options, the campaign's spec (analysis keys included) and run list, and of
+    every run its ``statepoint.json`` (template declarations, parameters) and its record
+    (``DONE.json``, ``FAILED.json``, ``INTERRUPTED.json``, or none)."""
+    index = cs.load_index(campaign_dir)
+    digest = hashlib.sha256(_code_digest().encode())
+    digest.update(json.dumps(options, sort_keys=True, default=str).encode())
+    digest.update(json.dumps(index.get("spec"), sort_keys=True, default=str).encode())
+    digest.update(json.dumps(index.get("runs"), sort_keys=True, default=str).encode())
+    runs = campaign_dir / cs.RUNS_DIR
+    for run in index.get("runs") or []:
+        run_dir = runs / str(run.get("run_id"))
+        for name in (STATEPOINT_FILE, "DONE.json", "FAILED.json", "INTERRUPTED.json"):
+            path = run_dir / name
+            digest.update(f"{run.get('run_id')}/{name}:".encode())
+            if path.is_file():
+                digest.update(path.read_bytes())
+        # the outputs LIGGGHTS wrote, by size and time (not the files the report writes)
+        if run_dir.is_dir():
+            for path in sorted(run_dir.iterdir()):
+                if path.is_file() and path.name not in REPORT_WRITES and path.name[:1] != ".":
+                    stat = path.stat()
+                    digest.update(f"{path.name}:{stat.st_size}:{stat.st_mtime_ns};".encode())
+    return digest.hexdigest()
+
+
+def _cached(final: Path, key: str) -> ReportSummary | None:
+    """The summary of ``results/`` if it was built from ``key`` and is whole, else None."""
+    try:
+        record = json.loads((final / INPUTS_FILE).read_text(encoding="utf-8"))
+    except (OSError, ValueError):
+        return None
+    if not isinstance(record, dict) or record.get("key") != key:
+        return None
+    files = [final / str(name) for name in record.get("files") or ()]
+    runs = final.parent / cs.RUNS_DIR
+    written = [runs / str(r) / "curve.csv" for r in record.get("used") or ()]
+    if not files or not all(p.is_file() for p in (*files, *written)):
+        return None
+    return ReportSummary(
+        campaign=str(record.get("campaign", "")),
+        results_dir=final,
+        measure=str(record.get("measure", "")),
+        used=tuple(str(r) for r in record.get("used") or ()),
+        excluded=tuple(cs.RunEntry(**e) for e in record.get("excluded") or ()),
+        files=tuple(files),
+        notes=tuple(str(n) for n in record.get("notes") or ()),
+        cached=True,
+    )
+
+
 def build_report(
     campaign_dir: str | Path,
     *,
@@ -411,15 +484,18 @@ def build_report(
     sample_counts: tuple[int, ...] | None = None,
     series: str | None = None,
     figures: bool = True,
+    force: bool = False,
 ) -> ReportSummary:
     """Rebuild ``campaign_dir/results/`` (and every run's ``curve.csv``); idempotent.
 
     The new results are built beside the old ones and replace them only when complete: a
     bad option, an error, or nothing to report (:class:`NothingToReport`, no usable run)
     leaves ``results/`` as it was. The options are those of :func:`_build_report`.
+    ``results/inputs.json`` records the hash of the inputs (:func:`report_inputs_key`):
+    when they have not changed and every file is there, nothing is rebuilt
+    (``cached=True``) unless ``force``.
     """
     final = Path(campaign_dir) / RESULTS_DIR
-    staging = staging_dir(final)
     options = {
         "measure": measure,
         "window": window,
@@ -427,16 +503,34 @@ def build_report(
         "series": series,
         "figures": figures,
     }
+    key = report_inputs_key(Path(campaign_dir), options)
+    if not force:
+        cached = _cached(final, key)
+        if cached is not None:
+            return cached
+    staging = staging_dir(final)
     try:
         points = sweep_points(cs.load_index(Path(campaign_dir)))
         if points:
             summary = build_swept(Path(campaign_dir), staging, points, _build_report, options)
         else:
             summary = _build_report(Path(campaign_dir), staging, **options)
+        relative = [path.relative_to(staging).as_posix() for path in summary.files]
+        record = {
+            "key": key,
+            "cgscale_version": __version__,
+            "campaign": summary.campaign,
+            "measure": summary.measure,
+            "used": list(summary.used),
+            "excluded": [e.to_json() for e in summary.excluded],
+            "notes": list(summary.notes),
+            "files": relative,
+        }
+        write_text(staging / INPUTS_FILE, json.dumps(record, indent=1, sort_keys=True) + "\n")
         replace_dir(staging, final)
     finally:
         shutil.rmtree(staging, ignore_errors=True)
-    moved = tuple(final / path.relative_to(staging) for path in summary.files)
+    moved = tuple(final / name for name in relative)
     return replace(summary, results_dir=final, files=moved)
 
 
