@@ -416,6 +416,35 @@ def test_two_reports_are_byte_identical(tiny_campaign: Path, tmp_path: Path) -> 
     assert any(k.endswith("summary.json") for k in first)
 
 
+def test_results_are_rebuilt_only_when_their_inputs_change(
+    tiny_campaign: Path,  # noqa: F811
+    tmp_path: Path,
+) -> None:
+    """results/inputs.json records the hash of what the results were built from: the same
+    inputs keep them as they are; another option, a changed run record or a missing file
+    rebuilds them; force always does."""
+    campaign = copy_campaign(tiny_campaign, tmp_path)
+    first = build_report(campaign)
+    assert not first.cached and (campaign / "results" / "inputs.json").is_file()
+    stamp = (campaign / "results" / "summary.json").stat().st_mtime_ns
+    again = build_report(campaign)
+    assert again.cached and again.used == first.used and again.files == first.files
+    assert again.excluded == first.excluded and again.measure == first.measure
+    assert (campaign / "results" / "summary.json").stat().st_mtime_ns == stamp
+    assert not build_report(campaign, figures=False).cached  # another option
+    assert not build_report(campaign, figures=False, force=True).cached
+    assert build_report(campaign, figures=False).cached
+    (campaign / "results" / "table3.md").unlink()  # a file gone: rebuilt, not trusted
+    rebuilt = build_report(campaign, figures=False)
+    assert not rebuilt.cached and (campaign / "results" / "table3.md").is_file()
+    done = next((campaign / "runs").glob("*/DONE.json"))
+    record = json.loads(done.read_text())
+    done.write_text(json.dumps({**record, "wall_s": record["wall_s"] + 1.0}))  # a record changed
+    assert not build_report(campaign, figures=False).cached
+    cli = CliRunner().invoke(app, ["report", str(campaign), "--no-figures"])
+    assert cli.exit_code == 0 and "unchanged inputs" in cli.output
+
+
 def test_missing_h1_gives_no_theory(tiny_campaign: Path, tmp_path: Path) -> None:  # noqa: F811
     campaign = copy_campaign(tiny_campaign, tmp_path)
     h1 = [r for r, p in runs_by_id(campaign).items() if p["factor"] == 1.0]
