@@ -337,6 +337,58 @@ def test_windows_scan_every_window_and_the_campaigns(reported: Path) -> None:
     assert (reported / "results" / "fig_windows.png").is_file()
 
 
+def test_one_page_per_campaign_holds_the_answer_and_every_table_and_figure(
+    reported: Path,
+) -> None:
+    """results/README.md and a self-contained index.html: the h_max table first, every
+    figure of results/ inline (no file or network it would need), every table linked."""
+    from html.parser import HTMLParser
+
+    results_dir = reported / "results"
+
+    class Page(HTMLParser):
+        def __init__(self) -> None:
+            super().__init__()
+            self.figures: list[str] = []
+            self.links: list[str] = []
+            self.sources: list[str] = []
+            self.headline_rows = 0
+            self._table = ""
+
+        def handle_starttag(self, tag: str, attrs: list) -> None:
+            attrs = dict(attrs)
+            if tag == "figure":
+                self.figures.append(attrs["id"])
+            if tag == "a":
+                self.links.append(attrs["href"])
+            if tag == "img":
+                self.sources.append(attrs["src"])
+            if tag == "table":
+                self._table = attrs.get("class", "")
+            if tag == "tr" and self._table == "headline":
+                self.headline_rows += 1
+
+    page = Page()
+    page.feed((results_dir / "index.html").read_text(encoding="utf-8"))
+    drawn = {p.stem for p in results_dir.glob("*.png")} | {
+        p.stem for p in results_dir.glob("*.svg")
+    }
+    assert {Path(f).stem for f in page.figures} == drawn and drawn
+    assert all(src.startswith("data:image/png;base64,") for src in page.sources)
+    tables = {p.name for p in results_dir.glob("*.csv")} | {
+        p.name for p in results_dir.glob("*.md")
+    }
+    assert tables - {"README.md"} <= set(page.links)
+    hmax = results(reported, "hmax.csv")
+    bias = results(reported, "bias.csv")
+    assert page.headline_rows >= (len(hmax) + 1) + (len(bias) + 1)
+    readme = (results_dir / "README.md").read_text(encoding="utf-8")
+    assert readme.index("h_max") < readme.index("## Figures") < readme.index("## Files")
+    for r in hmax.itertuples():
+        assert f"| {r.measure} | {r.rule} |" in readme
+    assert "nan" not in readme
+
+
 def test_trend_matches_numpy_and_a_t_interval() -> None:
     rng = np.random.default_rng(1)
     h = np.repeat([2.0, 2.5, 3.0, 3.5, 4.0], 4)

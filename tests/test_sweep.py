@@ -135,6 +135,9 @@ def test_each_point_is_its_own_study(tmp_path: Path) -> None:
         assert (results / point["directory"] / "table3.md").is_file()
     hmax = pd.read_csv(results / "hmax.csv")
     assert hmax.columns[0] == "material.friction" and len(hmax) == 2 * 4  # points x measures
+    # one page at the top, the answer per point (the swept key in front)
+    readme = (results / "README.md").read_text(encoding="utf-8")
+    assert (results / "index.html").is_file() and "| material.friction | measure |" in readme
     # every curve of every point, the swept key in front, as each point's own archive
     curves = pd.read_csv(results / "curves.csv.gz")
     assert list(curves.columns[:5]) == ["material.friction", "run_id", "rule", "h", "seed"]

@@ -59,6 +59,7 @@ from cgscale.stats.curve import (
     write_text,
 )
 from cgscale.stats.errors import NothingToReport
+from cgscale.stats.page import write_pages
 from cgscale.stats.precision import error_tables
 from cgscale.stats.state import state_markdown, state_table, write_state
 from cgscale.stats.sweep import build_swept, sweep_points
@@ -712,6 +713,8 @@ def _build_report(
         files.append(
             fg.fig_measures_error_vs_scale(overview, results / "fig_measures_error_vs_scale.png")
         )
+    if point is None:  # one page per campaign (a swept one: at its top, by build_swept)
+        files += write_pages(summary["campaign"], results)
     return ReportSummary(
         campaign=summary["campaign"],
         results_dir=results,

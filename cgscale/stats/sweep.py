@@ -224,6 +224,9 @@ def build_swept(
         results / "summary.json", json.dumps(top, indent=2, sort_keys=True, allow_nan=False) + "\n"
     )
     files.append(results / "summary.json")
+    from cgscale.stats.page import write_pages
+
+    files += write_pages(top["campaign"], results)
     first = summaries[0][1]
     notes = tuple(f"sweep point {s} has no finished run" for s in skipped)
     from dataclasses import replace
