@@ -22,7 +22,6 @@ from cgscale.dispatch.launch import OPEN_MPI_ROOT_FLAG, launch_argv
 from cgscale.dispatch.run_one import build_argv
 from cgscale.errors import SpecError
 from cgscale.spec.load import load_campaign
-from tests.test_slurm import slurm, slurm_up  # noqa: F401  (fixtures)
 
 from .conftest import ROOT, need_liggghts
 
@@ -184,9 +183,10 @@ def test_states_of_bundled_runs(tmp_path: Path, monkeypatch: pytest.MonkeyPatch)
     }
 
 
+@pytest.mark.slurm
 @pytest.mark.liggghts
 @pytest.mark.slow
-def test_runs_per_task_on_a_real_slurm(slurm: None, tmp_path: Path) -> None:  # noqa: F811
+def test_runs_per_task_on_a_real_slurm(slurm: None, tmp_path: Path) -> None:
     """Eight short runs in two array tasks of four: each run has its own record."""
     out = tmp_path / "out"
     result = runner.invoke(app, ["submit", str(TINY8), "--out", str(out), "--runs-per-task", "4"])

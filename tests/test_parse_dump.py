@@ -1,7 +1,10 @@
 """The dump readers on real LIGGGHTS dumps (a tiny campaign run by the suite) and damaged copies.
 
-The session fixture :func:`tiny_campaign` (also used by ``test_stats.py``) renders
-``tests/campaigns/tiny.yaml`` with scale factors [1, 2] and 3 seeds and runs the 6 runs.
+The session fixture :func:`tiny_campaign` (also used by ``test_stats.py``, ``test_workflow.py``,
+``test_bad_input.py`` and ``test_state.py``) renders ``tests/campaigns/tiny.yaml`` with scale
+factors [1, 2] and 3 seeds and runs the 6 runs, two at a time, once per session for every
+xdist worker (``tests.conftest.shared_dir``). Every test here reads it: the module is marked
+``liggghts``.
 """
 
 from __future__ import annotations
@@ -11,6 +14,7 @@ import shutil
 import subprocess
 import warnings
 from collections.abc import Iterator
+from concurrent.futures import ThreadPoolExecutor
 from pathlib import Path
 from typing import BinaryIO
 
@@ -21,10 +25,10 @@ import pytest
 from cgscale.parse import ParseError, TruncatedLineWarning
 from cgscale.parse import dump as dump_module
 from cgscale.parse.dump import DumpFrame, TruncatedDumpWarning, read_dump, read_dump_local
-from tests.conftest import ROOT, need_liggghts
+from tests.conftest import ROOT, need_liggghts, shared_dir
 
 TINY = ROOT / "tests" / "campaigns" / "tiny.yaml"
-_CACHE: dict[str, Path] = {}
+pytestmark = pytest.mark.liggghts
 
 
 def make_tiny_campaign(root: Path) -> Path:
@@ -41,19 +45,19 @@ def make_tiny_campaign(root: Path) -> Path:
     spec_path = root / "tiny.yaml"
     spec_path.write_text(text, encoding="utf-8")
     rendered = render_campaign(load_campaign(spec_path), root / "out")
-    for r in rendered:
-        outcome = run_one(r.run_dir, timeout=300)
+    with ThreadPoolExecutor(max_workers=2) as pool:
+        outcomes = list(pool.map(lambda r: run_one(r.run_dir, timeout=300), rendered))
+    for r, outcome in zip(rendered, outcomes, strict=True):
         assert outcome.ok, (r.run_dir, outcome.reason)
     return root / "out" / "tiny"
 
 
 @pytest.fixture(scope="session")
 def tiny_campaign(tmp_path_factory: pytest.TempPathFactory) -> Path:
-    """The finished tiny campaign directory (built once per session, shared by modules)."""
+    """The finished tiny campaign directory (built once per session, shared by modules and
+    xdist workers; never modified: tests copy it)."""
     need_liggghts()
-    if "tiny" not in _CACHE:
-        _CACHE["tiny"] = make_tiny_campaign(tmp_path_factory.mktemp("tiny_campaign"))
-    return _CACHE["tiny"]
+    return shared_dir(tmp_path_factory, "tiny_campaign", make_tiny_campaign)
 
 
 @pytest.fixture(scope="session")
@@ -602,7 +606,9 @@ def test_corrupt_gz_gives_the_frames_and_error_of_reading_line_by_line(
     # from reading the file a line at a time from the first frame not yielded yet
     monkeypatch.setattr(dump_module, "_CHUNK_BYTES", chunk)
     monkeypatch.setattr(dump_module, "_GZ_MARGIN", margin)
-    data = (a_run / "contacts.dump").read_bytes() * 8
+    raw = (a_run / "contacts.dump").read_bytes()
+    # more than one 4 MB chunk; at 4 KB two copies already span some 300 chunks
+    data = raw * (8 if chunk > len(raw) else 2)
     for k, damaged in enumerate(_corruptions(data)):
         path = tmp_path / f"corrupt{k}.dump.gz"
         path.write_bytes(damaged)

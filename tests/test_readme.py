@@ -23,6 +23,7 @@ def _module() -> ModuleType:
     return module
 
 
+@pytest.mark.slow  # runs every example (python -m cgscale)
 def test_readme_examples_are_current() -> None:
     done = subprocess.run(
         [sys.executable, str(SCRIPT), "--check"], capture_output=True, text=True, check=False
@@ -31,10 +32,26 @@ def test_readme_examples_are_current() -> None:
     assert "examples current" in done.stdout
 
 
+@pytest.mark.slow  # runs every example (python -m cgscale)
 def test_check_fails_on_a_stale_example_and_the_rewrite_fixes_it(
     tmp_path: Path, monkeypatch: pytest.MonkeyPatch, capsys: pytest.CaptureFixture[str]
 ) -> None:
     module = _module()
+    # the check runs every example; the rewrite after it replays their outputs in the same
+    # order (the same commands: test_readme_examples_are_current runs them as well)
+    run = module._output
+    outputs: list[tuple[object, str]] = []
+    replay: list[tuple[object, str]] = []
+
+    def output(example: object, cwd: Path) -> str:
+        if replay:
+            shown, printed = replay.pop(0)
+            assert shown == example
+            return printed
+        outputs.append((example, run(example, cwd)))
+        return outputs[-1][1]
+
+    monkeypatch.setattr(module, "_output", output)
     text = module.README.read_text(encoding="utf-8")
     stale = text.replace('"n_particles": 805,', '"n_particles": 804,', 1)
     # an old run id, in the examples and in the illustrative blocks, is replaced everywhere
@@ -47,7 +64,9 @@ def test_check_fails_on_a_stale_example_and_the_rewrite_fixes_it(
     monkeypatch.setattr(module, "README", readme)
     assert module.main(["--check"]) == 1
     assert capsys.readouterr().out.startswith("README.md is stale: ")
+    replay[:] = outputs
     assert module.main([]) == 0
+    assert not replay  # every example replayed
     assert readme.read_text(encoding="utf-8") == text
 
 

@@ -3,15 +3,12 @@ without Slurm; then a real one-node Slurm (scripts/slurm-up.sh) running the smok
 
 from __future__ import annotations
 
-import functools
 import hashlib
 import json
 import os
-import shutil
 import subprocess
 import sys
 import time
-from collections.abc import Iterator
 from pathlib import Path
 
 import pytest
@@ -37,8 +34,7 @@ from cgscale.dispatch.slurm import (
     submit,
 )
 
-from . import slurm_env
-from .conftest import CAMPAIGNS, ROOT, need_liggghts
+from .conftest import CAMPAIGNS
 
 runner = CliRunner()
 GOLDEN = Path(__file__).resolve().parent / "golden"
@@ -423,83 +419,8 @@ def test_run_task_errors(tmp_path: Path) -> None:
 
 
 # ------------------------------------------------------------------ a real Slurm
-
-
-@functools.cache
-def _wired() -> bool:
-    """Does ``python -m cgscale`` know run-task (cgscale.cli registers cgscale.cli.batch)?"""
-    proc = subprocess.run(
-        [PYTHON, "-m", "cgscale", "run-task", "--help"], capture_output=True, cwd=ROOT
-    )
-    return proc.returncode == 0
-
-
-def _slurm_up(args: tuple[str, ...], timeout: float) -> subprocess.CompletedProcess[str]:
-    return subprocess.run(
-        ["bash", str(ROOT / "scripts" / "slurm-up.sh"), *args],
-        capture_output=True,
-        text=True,
-        stdin=subprocess.DEVNULL,
-        timeout=timeout,
-    )
-
-
-@pytest.fixture(scope="session")
-def slurm_up() -> Iterator[str]:
-    """The Slurm of the real tests (tests/slurm_env.py says which, or why none): a one-node
-    Slurm from scripts/slurm-up.sh, or with CGSCALE_TEST_SLURM=existing the machine's own.
-    Every Slurm command of the tests and of cgscale gets its SLURM_CONF (or SBATCH_PARTITION)
-    through the environment; yields the script's output."""
-    try:
-        choice = slurm_env.choose(os.environ)
-    except ValueError as exc:
-        pytest.fail(str(exc))
-    if isinstance(choice, str):
-        pytest.skip(choice)
-    need_liggghts()
-    needed = ("sbatch", "squeue", "scancel", "sinfo")
-    if choice.mode != "existing":
-        needed += ("slurmctld", "slurmd", "munged")
-    missing = [e for e in needed if not shutil.which(e)]
-    if missing:
-        pytest.skip(
-            f"Slurm is not installed ({', '.join(missing)} missing); "
-            "scripts/setup.sh installs slurm-wlm and munge"
-        )
-    with pytest.MonkeyPatch.context() as env:
-        if choice.mode == "existing":
-            assert choice.partition is not None
-            env.setenv("SBATCH_PARTITION", choice.partition)
-            proc = subprocess.run(
-                ["sinfo", "-h", "-p", choice.partition, "-o", "%a"],
-                capture_output=True,
-                text=True,
-                timeout=60,
-            )
-            if proc.returncode != 0 or "up" not in proc.stdout.split():
-                pytest.fail(
-                    f"CGSCALE_TEST_SLURM=existing: partition {choice.partition!r} is not up "
-                    f"(sinfo: {(proc.stderr or proc.stdout).strip() or 'nothing'})"
-                )
-            yield ""
-            return
-        if os.geteuid() != 0:
-            pytest.skip("starting slurmctld, slurmd and munged needs root (scripts/slurm-up.sh)")
-        assert choice.slurm_conf is not None
-        env.setenv("SLURM_CONF", choice.slurm_conf)
-        proc = _slurm_up(choice.up_args, timeout=120)
-        if proc.returncode != 0:
-            pytest.fail(f"scripts/slurm-up.sh failed:\n{proc.stdout}{proc.stderr}")
-        second = _slurm_up(choice.up_args, timeout=60)
-        assert second.returncode == 0, second.stdout + second.stderr
-        assert "already running" in second.stdout and "started" not in second.stdout  # idempotent
-        yield proc.stdout
-
-
-@pytest.fixture
-def slurm(slurm_up: str, monkeypatch: pytest.MonkeyPatch) -> None:
-    if not _wired():  # until the lead's import line is in cgscale/cli.py
-        monkeypatch.setattr(sl.script, "ENTRY_MODULE", "cgscale.cli")
+# (the fixtures slurm_up and slurm are in tests/conftest.py; these tests are marked slurm and
+# run on one xdist worker)
 
 
 def _wait_for_records(root: Path, run_ids: list[str], timeout: float = 150.0) -> dict[str, dict]:
@@ -522,6 +443,7 @@ def _sha256(path: Path) -> str:
     return hashlib.sha256(path.read_bytes()).hexdigest()
 
 
+@pytest.mark.slurm
 @pytest.mark.liggghts
 @pytest.mark.slow
 def test_smoke_campaign_as_an_array_matches_local_runs(slurm: None, tmp_path: Path) -> None:
@@ -588,6 +510,7 @@ def _small_campaign(tmp_path: Path, name: str) -> Path:
     return path
 
 
+@pytest.mark.slurm
 @pytest.mark.liggghts
 @pytest.mark.slow
 def test_resubmit_failed_submits_only_the_failed_run(slurm: None, tmp_path: Path) -> None:
@@ -631,6 +554,7 @@ def test_resubmit_failed_submits_only_the_failed_run(slurm: None, tmp_path: Path
     assert nothing.exit_code == 0 and "nothing to submit (2 of 2 runs done)" in nothing.output
 
 
+@pytest.mark.slurm
 def test_sbatch_error_is_one_line_with_its_stderr(
     slurm: None, tmp_path: Path, monkeypatch: pytest.MonkeyPatch
 ) -> None:
@@ -644,6 +568,7 @@ def test_sbatch_error_is_one_line_with_its_stderr(
     assert not (root / "slurm" / "jobs.json").exists()
 
 
+@pytest.mark.slurm
 def test_states_from_a_real_squeue(slurm: None, tmp_path: Path) -> None:
     """A throttled array of sleeps: task 0 runs, 1 and 2 wait; then scancel."""
     root = _fake_campaign(tmp_path / "out" / "c", {"r0": None, "r1": None, "r2": None})
@@ -677,6 +602,7 @@ def test_states_from_a_real_squeue(slurm: None, tmp_path: Path) -> None:
     assert runs_to_submit(root, ["r0", "r1", "r2"], resubmit_failed=True) == ["r0", "r1", "r2"]
 
 
+@pytest.mark.slurm
 @pytest.mark.liggghts
 @pytest.mark.slow
 def test_scancel_leaves_a_record(slurm: None, tmp_path: Path) -> None:

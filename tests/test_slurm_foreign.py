@@ -103,6 +103,7 @@ def test_choice_of_slurm(tmp_path: Path) -> None:
         slurm_env.choose({"CGSCALE_TEST_SLURM": "yes"})
 
 
+@pytest.mark.slow  # a child pytest of tests/test_slurm.py
 def test_foreign_config_skips_the_real_slurm_tests_and_the_rest_passes(tmp_path: Path) -> None:
     """tests/test_slurm.py in a child pytest, with another Slurm's slurm.conf in a stand-in
     for /etc/slurm: exit 0, the five real-Slurm tests skipped with the one-line reason, every
@@ -193,6 +194,7 @@ def _alive(pid_file: Path) -> bool:
     return True
 
 
+@pytest.mark.slurm  # a second Slurm: on the slurm tests' xdist worker, not beside them
 def test_slurm_up_beside_a_foreign_config(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
     _need_a_slurm_to_start()
     foreign = _foreign_etc(tmp_path)

@@ -22,7 +22,7 @@ import pytest
 
 from cgscale.stats import build_report
 from cgscale.stats.cost import cost_exponents, cost_ratio
-from tests.conftest import CAMPAIGNS, ROOT, need_liggghts
+from tests.conftest import CAMPAIGNS, ROOT, need_liggghts, shared_dir
 
 TINY = ROOT / "tests" / "campaigns" / "tiny.yaml"
 RULES = ("exact", "sakai_cgm")
@@ -58,9 +58,10 @@ def _run_all(root: Path) -> Path:
 
 @pytest.fixture(scope="session")
 def two_rules(tmp_path_factory: pytest.TempPathFactory) -> Path:
-    """The finished two-rule campaign directory (never modified: tests copy it)."""
+    """The finished two-rule campaign directory (built once per session for every xdist
+    worker; never modified: tests copy it)."""
     need_liggghts()
-    return _run_all(tmp_path_factory.mktemp("two_rules"))
+    return shared_dir(tmp_path_factory, "two_rules", _run_all)
 
 
 def copy_of(src: Path, dst: Path) -> Path:
@@ -230,9 +231,9 @@ def snapshot(campaign: Path) -> dict[str, bytes]:
     return {str(p.relative_to(results)): p.read_bytes() for p in files}
 
 
-def test_reports_are_byte_identical(two_rules: Path, tmp_path: Path) -> None:
-    campaign = copy_of(two_rules, tmp_path)
-    build_report(campaign)
+def test_reports_are_byte_identical(reported: Path, tmp_path: Path) -> None:
+    """The module's report, rebuilt in a copy of its campaign (with the copied curve.csv)."""
+    campaign = copy_of(reported, tmp_path)
     first = snapshot(campaign)
     shutil.rmtree(campaign / "results")
     build_report(campaign)
