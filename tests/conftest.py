@@ -128,6 +128,21 @@ def shared_dir(factory: pytest.TempPathFactory, name: str, build: Callable[[Path
         return root / built.read_text(encoding="utf-8")
 
 
+def run_and_report_tables(campaign: Path, out: Path) -> Path:
+    """Run every run of ``campaign`` under ``out`` (:func:`cgscale.run_campaign`; each must
+    end done) and build its results without the figures (``cgscale report --no-figures``);
+    the campaign directory. For the tests of what the runs record and the tables say: the
+    figures cost about 15 s a report, and the tests of ``cgscale run`` itself and of the
+    figures (test_campaign_run, test_api, test_sweep, test_stats*, test_templates) draw them."""
+    import cgscale
+    from cgscale.stats import build_report
+
+    result = cgscale.run_campaign(cgscale.load_campaign(campaign), out, report=False)
+    assert result.all_done, [(r.run.plan.run_id, r.status, r.reason) for r in result.results]
+    build_report(result.campaign_dir, figures=False)
+    return result.campaign_dir
+
+
 def falling_spheres_deck(timestep: float, fix_integration: str = "nve/sphere") -> str:
     """The first part of a tiny real deck: 64 spheres on a simple cubic lattice in a 0.1 m box,
     falling under gravity onto a primitive floor (Hertz with history). Tests append their

@@ -59,6 +59,6 @@ def test_api_runs_and_reads_results(tmp_path: Path) -> None:
     assert set(results.overview["measure"]) == set(results.measures)
     curve = results.curve(results.samples["run_id"][0])
     assert {"strain", "fn_mean_exact_N", "deviator_stress_Pa"} <= set(curve.columns)  # as on disk
-    again = cgscale.report(tmp_path / "api", measure="deviator_stress")
+    again = cgscale.report(tmp_path / "api", measure="deviator_stress", figures=False)
     assert again.summary["measure"]["name"] == "deviator_stress"
     assert again.samples["gradient_Pa"].tolist() == deviator.samples["gradient_Pa"].tolist()

@@ -143,9 +143,10 @@ def test_sigterm_exit_143(tmp_path: Path) -> None:
     proc.communicate(timeout=60)
     assert proc.returncode == 143
     assert not _liggghts_in(tmp_path)
-    # the interrupted run is simply run again next time
-    result = CliRunner().invoke(app, ["run", str(TINY), "--out", str(tmp_path), "--quiet"])
-    assert result.exit_code == 0, result.output
+    # the interrupted run is simply run again next time (without the report: the same
+    # LocalCampaign as `cgscale run`, whose report the other tests here draw)
+    again = LocalCampaign(load_campaign(TINY), tmp_path).run()
+    assert again.all_done, [(r.status, r.reason) for r in again.results]
     (done,) = (tmp_path / "tiny").glob("runs/*/DONE.json")
     assert json.loads(done.read_text())["attempt"] == 2
     assert (done.parent / "attempts" / "1" / "INTERRUPTED.json").is_file()

@@ -12,12 +12,10 @@ from pathlib import Path
 import pandas as pd
 import pytest
 import yaml
-from typer.testing import CliRunner
 
-from cgscale.cli import app
 from cgscale.stats import read_curve
 
-from .conftest import ROOT, need_liggghts
+from .conftest import ROOT, need_liggghts, run_and_report_tables
 
 SMOKE = ROOT / "campaigns" / "smoke.yaml"
 
@@ -36,9 +34,7 @@ def _lateral_ratio(tmp_path: Path, law: str, template: str = "biaxial2d") -> pd.
     raw["consolidation"] = {"kinetic_energy_tolerance": 0.1}
     campaign = tmp_path / f"servo_{law}.yaml"
     campaign.write_text(yaml.safe_dump(raw))
-    result = CliRunner().invoke(app, ["run", str(campaign), "--out", str(tmp_path)])
-    assert result.exit_code == 0, result.output
-    (run_dir,) = (tmp_path / f"servo_{law}" / "runs").iterdir()
+    (run_dir,) = (run_and_report_tables(campaign, tmp_path) / "runs").iterdir()
     if template == "biaxial2d":
         deck = (run_dir / "in.biaxial2d").read_text()
         assert ("servo/ctrlParam 0.5 " in deck) == (law == "pid")

@@ -23,7 +23,7 @@ from cgscale.cli import app
 from cgscale.parse import read_log
 from cgscale.parse.log import iter_markers
 
-from .conftest import ROOT, need_liggghts
+from .conftest import ROOT, need_liggghts, run_and_report_tables
 from .test_state import _independent_state
 
 TINY = ROOT / "tests" / "campaigns" / "tiny.yaml"
@@ -56,10 +56,8 @@ def _controlled_campaign(tmp_path: Path) -> Path:
 @pytest.mark.liggghts
 def test_every_sample_is_tested_at_the_target_porosity(tmp_path: Path) -> None:
     need_liggghts()
-    campaign = _controlled_campaign(tmp_path)
-    result = CliRunner().invoke(app, ["run", str(campaign), "--out", str(tmp_path)])
-    assert result.exit_code == 0, result.output
-    root = tmp_path / "control"
+    # the tables without the figures (three sweep points: three sets of them)
+    root = run_and_report_tables(_controlled_campaign(tmp_path), tmp_path)
     samples = pd.read_csv(root / "results" / "samples.csv")
     assert len(samples) == len(POINTS) * 2 * 2
     assert (samples["porosity"] == samples["porosity_global"]).all()

@@ -17,7 +17,7 @@ from cgscale.cli import app
 from cgscale.parse import iter_markers
 from cgscale.stats import read_curve
 
-from .conftest import ROOT, need_liggghts
+from .conftest import ROOT, need_liggghts, run_and_report_tables
 
 TINY = ROOT / "tests" / "campaigns" / "tiny.yaml"
 SIGMA_C = 1.0e5  # tiny.yaml's confining stress, Pa
@@ -36,9 +36,7 @@ def _campaign(tmp_path: Path, name: str, loading: dict, **changes: object) -> Pa
 
 
 def _run(path: Path, out: Path) -> Path:
-    result = CliRunner().invoke(app, ["run", str(path), "--out", str(out), "--quiet"])
-    assert result.exit_code == 0, result.output
-    return out / yaml.safe_load(path.read_text())["campaign"]
+    return run_and_report_tables(path, out)  # the tables these tests read, not the figures
 
 
 def _markers(run_dir: Path) -> dict[str, dict[str, str]]:

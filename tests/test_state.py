@@ -10,13 +10,11 @@ import numpy as np
 import pandas as pd
 import pytest
 import yaml
-from typer.testing import CliRunner
 
-from cgscale.cli import app
 from cgscale.parse.log import iter_markers
 from cgscale.stats.state import coordination, disc_rectangle_area, porosity
 
-from .conftest import ROOT, need_liggghts
+from .conftest import ROOT, need_liggghts, run_and_report_tables
 from .test_parse_dump import tiny_campaign  # noqa: F401  (fixture)
 
 TINY = ROOT / "tests" / "campaigns" / "tiny.yaml"
@@ -150,9 +148,7 @@ def test_state_recorded_and_recomputed(tmp_path: Path, template: str) -> None:
     raw.update(campaign="state", template=template, seeds=1, scale_factors=[1, 2])
     campaign = tmp_path / "state.yaml"
     campaign.write_text(yaml.safe_dump(raw))
-    result = CliRunner().invoke(app, ["run", str(campaign), "--out", str(tmp_path)])
-    assert result.exit_code == 0, result.output
-    root = tmp_path / "state"
+    root = run_and_report_tables(campaign, tmp_path)
     samples = pd.read_csv(root / "results" / "samples.csv")
     assert len(samples) == 2
     for row in samples.itertuples():
@@ -194,9 +190,7 @@ def test_global_basis_reports_the_wall_to_wall_porosity(tmp_path: Path) -> None:
     raw["sample"]["porosity_basis"] = "global"
     campaign = tmp_path / "basis.yaml"
     campaign.write_text(yaml.safe_dump(raw))
-    result = CliRunner().invoke(app, ["run", str(campaign), "--out", str(tmp_path)])
-    assert result.exit_code == 0, result.output
-    samples = pd.read_csv(tmp_path / "basis" / "results" / "samples.csv")
+    samples = pd.read_csv(run_and_report_tables(campaign, tmp_path) / "results" / "samples.csv")
     assert (samples["porosity"] == samples["porosity_global"]).all()
 
 
@@ -213,9 +207,7 @@ def test_a_lower_preparation_friction_makes_denser_samples(tmp_path: Path) -> No
             raw["preparation"] = {**raw["preparation"], **prep}
         campaign = tmp_path / f"{name}.yaml"
         campaign.write_text(yaml.safe_dump(raw))
-        result = CliRunner().invoke(app, ["run", str(campaign), "--out", str(tmp_path)])
-        assert result.exit_code == 0, result.output
-        samples = pd.read_csv(tmp_path / name / "results" / "samples.csv")
+        samples = pd.read_csv(run_and_report_tables(campaign, tmp_path) / "results" / "samples.csv")
         porosity[name] = samples.sort_values("seed")["porosity_bulk"].to_numpy()
         for run_id in samples["run_id"]:
             run_dir = tmp_path / name / "runs" / run_id

@@ -23,7 +23,7 @@ from cgscale.errors import SpecError, TemplateError
 from cgscale.spec.load import load_campaign, parse_campaign
 from cgscale.stats import read_curve
 
-from .conftest import ROOT, need_liggghts
+from .conftest import ROOT, need_liggghts, run_and_report_tables
 
 TINY = ROOT / "tests" / "campaigns" / "tiny.yaml"
 BUILTIN = ROOT / "templates"
@@ -302,10 +302,7 @@ def test_hooke_rules_differ_in_deck_and_gradient(tmp_path: Path) -> None:
             "material.youngs_modulus": None,
         },
     )
-    campaign = _write(tmp_path / "hooke.yaml", raw)
-    result = CliRunner().invoke(app, ["run", str(campaign), "--out", str(tmp_path)])
-    assert result.exit_code == 0, result.output
-    root = tmp_path / "hooke"
+    root = run_and_report_tables(_write(tmp_path / "hooke.yaml", raw), tmp_path)
     index = json.loads((root / "campaign.json").read_text())
     by = {(r["rule"], r["factor"]): r["run_id"] for r in index["runs"]}
     decks = {k: (root / "runs" / v / "in.biaxial2d").read_text() for k, v in by.items()}
@@ -344,8 +341,7 @@ def test_periodic_cell_holds_the_lateral_stress(tmp_path: Path) -> None:
     assert "in.biaxial2d_periodic" in files and not any(f.endswith(".stl") for f in files)
     data = (rendered[0].run_dir / "particles.data").read_text()
     assert "\n0.0 0.6 xlo xhi" in data
-    result = CliRunner().invoke(app, ["run", str(campaign), "--out", str(tmp_path)])
-    assert result.exit_code == 0, result.output
+    run_and_report_tables(campaign, tmp_path)  # its figures are biaxial2d's (same measures)
     for run in rendered:
         curve = read_curve(run.run_dir).dropna(subset=["s_left"])
         assert len(curve) >= 50
