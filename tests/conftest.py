@@ -34,13 +34,17 @@ BAD_CAMPAIGNS = Path(__file__).resolve().parent / "bad_campaigns"
 PYTHON = os.path.abspath(sys.executable)
 
 #: Fixtures that run LIGGGHTS: every test whose fixture closure holds one is a liggghts test.
-LIGGGHTS_FIXTURES = frozenset({"tiny_campaign", "a_run", "two_rules", "real_run", "screen"})
+LIGGGHTS_FIXTURES = frozenset(
+    {"tiny_campaign", "a_run", "two_rules", "real_run", "screen", "adapted"}
+)
 #: Fixtures that start (or use) a real Slurm.
 SLURM_FIXTURES = frozenset({"slurm_up", "slurm"})
-#: Modules whose module-scoped fixtures are dear (a report built on a real campaign, a wheel):
-#: all their tests go to one xdist worker, so that the fixture is built once.
+#: Modules whose module-scoped fixtures are dear (a report built on a real campaign, the
+#: adaptive campaign, a wheel): all their tests go to one xdist worker, so that the fixture is
+#: built once.
 MODULE_GROUPS = frozenset(
     {
+        "test_adaptive.py",
         "test_packaging.py",
         "test_packing.py",
         "test_stats.py",

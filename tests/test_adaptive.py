@@ -4,7 +4,9 @@ from __future__ import annotations
 
 import json
 import math
+import shutil
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 import pytest
@@ -14,7 +16,7 @@ from cgscale.dispatch.adaptive import load_plan, next_counts, run_adaptive, summ
 from cgscale.expand import expand, seed_key
 from cgscale.spec.load import parse_campaign
 
-from .conftest import ROOT
+from .conftest import ROOT, need_liggghts
 
 TINY = ROOT / "tests" / "campaigns" / "tiny.yaml"
 
@@ -108,17 +110,25 @@ def test_adaptive_keys_are_validated() -> None:
         _spec(target=2.0)
 
 
-@pytest.mark.liggghts
-def test_run_campaign_adds_real_seeds_until_max_seeds(tmp_path: Path) -> None:
+@pytest.fixture(scope="module")
+def adapted(tmp_path_factory: pytest.TempPathFactory) -> tuple[Path, Path, Any]:
+    """The adaptive tiny campaign run once through the API (4 runs, then 2 more seeds):
+    its spec, its OUT directory and the result. The CLI test runs a copy of it."""
     from cgscale import api
 
-    from .conftest import need_liggghts
-
     need_liggghts()
-    campaign = _tiny_adaptive(tmp_path, "adapt")
-    result = api.run_campaign(api.load_campaign(campaign), tmp_path)
+    out = tmp_path_factory.mktemp("adaptive")
+    campaign = _tiny_adaptive(out, "adapt")
+    return campaign, out, api.run_campaign(api.load_campaign(campaign), out)
+
+
+@pytest.mark.liggghts
+def test_run_campaign_adds_real_seeds_until_max_seeds(adapted: tuple[Path, Path, Any]) -> None:
+    from cgscale import api
+
+    campaign, out, result = adapted
     assert result.all_done
-    root = tmp_path / "adapt"
+    root = out / "adapt"
     index = json.loads((root / "campaign.json").read_text())
     assert sorted((r["factor"], r["seed"]) for r in index["runs"]) == [
         (1.0, 0),
@@ -132,24 +142,25 @@ def test_run_campaign_adds_real_seeds_until_max_seeds(tmp_path: Path) -> None:
     assert {d["status"] for d in saved["decisions"]} == {"max seeds"}
     samples = api.load_results(root).samples
     assert len(samples) == 6
-    again = api.run_campaign(api.load_campaign(campaign), tmp_path)  # resumes: nothing to run
+    again = api.run_campaign(api.load_campaign(campaign), out)  # resumes: nothing to run
     assert again.all_done and len(again.results) == 6
 
 
 @pytest.mark.liggghts
-def test_cli_run_says_where_seeding_stopped_and_status_shows_the_plan(tmp_path: Path) -> None:
+def test_cli_run_says_where_seeding_stopped_and_status_shows_the_plan(
+    adapted: tuple[Path, Path, Any], tmp_path: Path
+) -> None:
+    """`cgscale run` on a copy of the API's campaign (its seeds were added there)."""
     from typer.testing import CliRunner
 
     from cgscale.cli import app
 
-    from .conftest import need_liggghts
-
-    need_liggghts()
-    campaign = _tiny_adaptive(tmp_path, "cli")
+    campaign, out, _ = adapted
+    shutil.copytree(out / "adapt", tmp_path / "adapt")
     result = CliRunner().invoke(app, ["run", str(campaign), "--out", str(tmp_path), "--quiet"])
     assert result.exit_code == 0, result.output
     assert "seeds: exact h = 2: 3 seeds" in result.output and "max seeds" in result.output
-    status = CliRunner().invoke(app, ["status", str(tmp_path / "cli"), "--json"])
+    status = CliRunner().invoke(app, ["status", str(tmp_path / "adapt"), "--json"])
     data = json.loads(status.stdout)
     assert data["counts"]["done"] == 6 and len(data["seeds"]["decisions"]) == 2
     plan = CliRunner().invoke(app, ["run", str(campaign), "--out", str(tmp_path), "--dry-run"])
