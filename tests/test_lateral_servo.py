@@ -3,6 +3,8 @@
 On stiff grains loaded fast the proportional law's speed limit sigma_c / sqrt(rho E) is
 below the speed at which the dilating sample pushes the lateral walls, and the lateral
 stress rises (to 1.27 sigma_c at 0.5 % strain in the paper campaign); the PID law holds it.
+On the tiny campaign's sample (0.6 x 1.2 m, about 200 discs): it shows what the smoke
+campaign's 1.2 x 2.4 m does, at up to half the cost (seeds 0-2 measured below).
 """
 
 from __future__ import annotations
@@ -17,11 +19,11 @@ from cgscale.stats import read_curve
 
 from .conftest import ROOT, need_liggghts, run_and_report_tables
 
-SMOKE = ROOT / "campaigns" / "smoke.yaml"
+TINY = ROOT / "tests" / "campaigns" / "tiny.yaml"
 
 
 def _lateral_ratio(tmp_path: Path, law: str, template: str = "biaxial2d") -> pd.Series:
-    raw = yaml.safe_load(SMOKE.read_text())
+    raw = yaml.safe_load(TINY.read_text())
     raw.update(campaign=f"servo_{law}", scale_factors=[1], seeds=1, template=template)
     raw["material"].update(youngs_modulus="2 GPa", friction=1.0)
     raw["loading"].update(axial_strain_rate="0.1 1/s", lateral_servo=law)
@@ -47,6 +49,7 @@ def _lateral_ratio(tmp_path: Path, law: str, template: str = "biaxial2d") -> pd.
 
 @pytest.mark.liggghts
 def test_pid_lateral_servo_holds_the_confining_stress(tmp_path: Path) -> None:
+    """Measured on seeds 0-2: PID within 3.6-5.5 % (mean 1.003), proportional up to 16-23 %."""
     need_liggghts()
     pid = _lateral_ratio(tmp_path, "pid")
     proportional = _lateral_ratio(tmp_path, "proportional")
@@ -58,8 +61,9 @@ def test_pid_lateral_servo_holds_the_confining_stress(tmp_path: Path) -> None:
 
 @pytest.mark.liggghts
 def test_pid_lateral_servo_of_the_periodic_cell(tmp_path: Path) -> None:
-    """The same PID law for the cell's x length (fix deform): measured here at 1.017 sigma_c
-    on average (0.98-1.05), the proportional law drifting up to 1.10."""
+    """The same PID law for the cell's x length (fix deform): measured on seeds 0-2 at
+    1.002-1.005 sigma_c on average (within 3.7-4.8 %), the proportional law at 1.017-1.024
+    (up to 6.5 %); on the smoke campaign's sample 1.017 (0.98-1.05) and up to 1.10."""
     need_liggghts()
     pid = _lateral_ratio(tmp_path, "pid", "biaxial2d_periodic")
     proportional = _lateral_ratio(tmp_path, "proportional", "biaxial2d_periodic")
