@@ -111,8 +111,12 @@ def test_dump_local_frames_follow_the_loading(a_run: Path) -> None:
     start = next(m for m in iter_markers(a_run / "screen.txt") if m.event == "loading_start")
     steps = [f.timestep for f in read_dump_local(a_run / "contacts.dump")]
     assert steps[0] == int(start.fields["step"])
-    assert steps[-1] == int(start.fields["step"]) + int(start.fields["n_load"])
-    assert len(set(np.diff(steps))) == 1  # one dump interval
+    # a frame at the loading's start (dump_modify first), then at every multiple of the dump
+    # interval up to the loading's end: the first and the last gaps may be shorter
+    end = int(start.fields["step"]) + int(start.fields["n_load"])
+    interval = steps[2] - steps[1]
+    assert len(set(np.diff(steps[1:]))) == 1 and steps[1] - steps[0] <= interval
+    assert steps[-1] <= end < steps[-1] + interval
 
 
 def test_per_atom_dump_keeps_file_order_and_int_ids(a_run: Path) -> None:
