@@ -21,7 +21,15 @@ from cgscale.spec.load import load_campaign, parse_campaign
 from .conftest import ROOT, need_liggghts
 
 TINY = ROOT / "tests" / "campaigns" / "tiny.yaml"
-RENDERED = {"in.biaxial2d", "particles.data", "bottom.stl", "top.stl", "left.stl", "right.stl"}
+RENDERED = {
+    "in.biaxial2d",
+    "in.biaxial2d_prepare",
+    "particles.data",
+    "bottom.stl",
+    "top.stl",
+    "left.stl",
+    "right.stl",
+}
 
 
 def _atoms(data_file: Path) -> np.ndarray:

@@ -58,7 +58,7 @@ def test_verification_spec_forces_exact_and_adds_the_reference(smoke_path: Path)
 
 def test_thermo_table_covers_the_deck() -> None:
     """Every column of the deck's thermo_style has a quantity, and nothing else does."""
-    deck = (load_template("biaxial2d").path / "in.biaxial2d.j2").read_text()
+    deck = (load_template("biaxial2d").path / "_setup.j2").read_text()  # both decks include it
     style = re.search(r"^thermo_style\s+custom\s+(.*?)\n(?!\s)", deck, re.S | re.M)
     assert style is not None
     keywords = style.group(1).replace("&", " ").split()

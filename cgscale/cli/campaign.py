@@ -220,13 +220,18 @@ def _print_plan(spec: Any, out: Path, as_json: bool) -> None:
         )
         return
     table = Table(title=f"{out / spec.campaign}: the plan of `cgscale run` (dry run)")
-    for column in ("run id", "action", "state", "rule", "h", "seed", "reason"):
+    prepared = any(p.prepared for p in planned)
+    columns = ["run id", "action", "state", "rule", "h", "seed", "reason"]
+    if prepared:
+        columns.insert(3, "prepared")
+    for column in columns:
         table.add_column(column, overflow="fold")
     for p in planned:
         table.add_row(
             p.run_id,
             p.action,
             p.state,
+            *([p.prepared or ""] if prepared else []),
             p.rule or "",
             "" if p.factor is None else f"{p.factor:g}",
             "" if p.seed is None else str(p.seed),
@@ -238,6 +243,13 @@ def _print_plan(spec: Any, out: Path, as_json: bool) -> None:
     why = ", ".join(
         f"{sum(p.state == s and p.action == 'run' for p in planned)} {s}" for s in sorted(states)
     )
+    if prepared:
+        make = sum(p.prepared == "make" for p in planned)
+        reuse = sum(p.prepared == "reuse" for p in planned)
+        typer.echo(
+            f"prepared states: {make} to make, {reuse} runs would reuse one "
+            "(stored, or made by an earlier run of this plan)"
+        )
     typer.echo(
         f"dry run: {n['run']} would run" + (f" ({why})" if why else "") + f", {n['done']} done, "
         f"{n['stale']} stale, {n['running']} running, {n['error']} with an invalid record; "
@@ -253,7 +265,8 @@ def clean(
     ] = False,
     yes: Annotated[bool, typer.Option("--yes", "-y", help="Do not ask before removing.")] = False,
 ) -> None:
-    """Remove the run directories of stale runs (listed first; asks unless --yes)."""
+    """Remove the run directories of stale runs and the prepared states no run needs (listed
+    first; asks unless --yes)."""
     from cgscale.dispatch.state import clean_stale, find_campaign_dir
 
     def confirm(paths: list[Path]) -> bool:
@@ -261,7 +274,7 @@ def clean(
             typer.echo(f"  {path}")
         if yes:
             return True
-        return typer.confirm(f"remove these {len(paths)} stale run directories?", default=False)
+        return typer.confirm(f"remove these {len(paths)} stale directories?", default=False)
 
     with reporting():
         if not stale:
@@ -272,8 +285,11 @@ def clean(
     if removed is None:
         typer.echo("nothing removed")
         raise typer.Exit(1)
+    runs = [p for p in removed if p.parent.name == "runs"]
+    states = len(removed) - len(runs)
     typer.echo(
-        f"{root}: removed {len(removed)} stale run directories"
+        f"{root}: removed {len(runs)} stale run directories"
+        + (f" and {states} stale or partial prepared states" if states else "")
         if removed
         else f"{root}: no stale runs"
     )
@@ -301,7 +317,12 @@ def status(
     as_json: JsonOption = False,
 ) -> None:
     """Counts and per-run state (pending, running, done, failed, interrupted, stale)."""
-    from cgscale.dispatch.state import campaign_status, counts, find_campaign_dir
+    from cgscale.dispatch.state import (
+        campaign_status,
+        counts,
+        find_campaign_dir,
+        prepared_summary,
+    )
 
     with reporting():
         root = find_campaign_dir(directory)
@@ -309,11 +330,13 @@ def status(
         statuses = campaign_status(root)
         batch = _slurm_states(root)
         seeds = _seed_plan(root)
+        prepared = prepared_summary(root, statuses)
     if as_json:
         print_json(
             {
                 "campaign_dir": str(root),
                 **({"seeds": seeds} if seeds else {}),
+                **({"prepared": prepared.to_json()} if prepared else {}),
                 "counts": counts(statuses),
                 "runs": [
                     {**s.to_json(), **({"slurm": _state_value(batch, s.run_id)} if batch else {})}
@@ -324,16 +347,20 @@ def status(
         return
     table = Table(title=f"{root}: {len(statuses)} runs")
     columns = ["run id", "state", "rule", "h", "seed", "attempt", "wall (s)", "reason"]
+    if prepared:
+        columns.insert(2, "prepared")
     if batch:
         columns.insert(2, "slurm")
     for column in columns:
         table.add_column(column, overflow="fold")
     for s in statuses:
         slurm_cell = [_state_value(batch, s.run_id) or ""] if batch else []
+        prepared_cell = [s.prepared or ""] if prepared else []
         table.add_row(
             s.run_id,
             s.state.value,
             *slurm_cell,
+            *prepared_cell,
             s.rule or "",
             "" if s.factor is None else f"{s.factor:g}",
             "" if s.seed is None else str(s.seed),
@@ -344,6 +371,8 @@ def status(
     stdout.print(table)
     summary = ", ".join(f"{n} {k}" for k, n in counts(statuses).items() if n)
     typer.echo(summary or "no runs")
+    if prepared:
+        typer.echo(prepared.line())
     for decision in (seeds or {}).get("decisions", []):
         point = ", ".join(f"{k} = {v}" for k, v in (decision.get("point") or {}).items())
         hw = decision.get("halfwidth")

@@ -157,6 +157,21 @@ def render_files(template: Template, context: dict[str, Any]) -> dict[str, str]:
     return out
 
 
+def preparation_key_of_plan(spec: CampaignSpec, plan: RunPlan) -> str | None:
+    """The preparation key a run would have once rendered (rendered in memory, nothing
+    written); None for a template without a preparation."""
+    from cgscale.dispatch.prepared import PrepareSpec, preparation_key_of_texts
+
+    spec = plan.spec or spec
+    template = template_of(spec)
+    if template.prepare is None:
+        return None
+    prepare = PrepareSpec.from_json(template.prepare, template.path / "template.yaml")
+    assert prepare is not None
+    texts = render_files(template, render_context(plan, make_packing(spec, plan), template, spec))
+    return preparation_key_of_texts(prepare, texts)
+
+
 def write_atomic(path: Path, text: str) -> None:
     """Write through a temporary file in the same directory, then rename."""
     write_text_atomic(path, text)
@@ -176,6 +191,7 @@ def statepoint_record(
         "cgscale_version": __version__,
         "deck": template.deck,
         "completion": dict(template.completion),
+        "prepare": template.prepare,
         "inputs": sorted([*inputs, "statepoint.json"]),
         "outputs": list(template.outputs),
         "statepoint": plan.statepoint,
@@ -201,8 +217,23 @@ def statepoint_record(
         "execution": {
             "timeout_s": spec.execution.timeout,
             "mpi_ranks": spec.execution.mpi_ranks,
+            **(
+                {"prepared_cache": str(prepared_cache_dir(spec))}
+                if spec.execution.prepared_cache
+                else {}
+            ),
         },
     }
+
+
+def prepared_cache_dir(spec: CampaignSpec) -> Path | None:
+    """``execution.prepared_cache`` as an absolute path (relative to the campaign file)."""
+    if not spec.execution.prepared_cache:
+        return None
+    path = Path(spec.execution.prepared_cache).expanduser()
+    if not path.is_absolute():
+        path = Path(spec._base_dir or ".") / path
+    return path.resolve()
 
 
 def resolved_state(

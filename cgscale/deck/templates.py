@@ -65,6 +65,7 @@ SECTIONS = {
     "description",
     "deck",
     "completion",
+    "prepare",
     "outputs",
     "keys",
     "checks",
@@ -127,6 +128,9 @@ class Template:
     deck: str
     completion: dict[str, str]
     outputs: tuple[str, ...] = ()
+    prepare: dict[str, Any] | None = None
+    """The preparation deck whose end state every loading restarts from (``deck``, ``state``,
+    ``marker``, ``inputs``); None: one deck does everything."""
     phases: dict[str, Any] = field(default_factory=dict)
     """Name -> value of the thermo phase column in that phase (``growth: 1`` ...)."""
     state: dict[str, Any] = field(default_factory=dict)
@@ -348,11 +352,41 @@ def _load(path: Path, digest: str, source: str) -> Template:
             str(k): str(v) for k, v in reader.mapping(raw.get("completion"), "completion").items()
         },
         outputs=tuple(str(v) for v in raw.get("outputs") or ()),
+        prepare=_prepare_section(raw.get("prepare"), path, reader),
         functions=functions,
         chain=tuple(reversed(chain[:-1])),
     )
     check_names(template, reader)
     return template
+
+
+PREPARE_KEYS = {"deck", "state", "marker", "inputs"}
+
+
+def _prepare_section(raw: Any, path: Path, reader: Any) -> dict[str, Any] | None:
+    """``prepare:`` checked: a deck rendered from ``<deck>.j2``, the state file it writes, its
+    end marker and the rendered files it reads."""
+    if raw is None:
+        return None
+    section = reader.mapping(raw, "prepare")
+    unknown = set(section) - PREPARE_KEYS
+    if unknown:
+        valid = ", ".join(sorted(PREPARE_KEYS))
+        raise reader.fail(f"prepare.{sorted(unknown)[0]}", f"unknown key; valid: {valid}")
+    for key in ("deck", "state", "marker"):
+        if not isinstance(section.get(key), str) or not section[key]:
+            raise reader.fail(f"prepare.{key}", "required: a file or marker name")
+    if not (path / f"{section['deck']}.j2").is_file():
+        raise reader.fail("prepare.deck", f"no {section['deck']}.j2 in the template folder")
+    inputs = section.get("inputs") or []
+    if not isinstance(inputs, list) or not all(isinstance(v, str) for v in inputs):
+        raise reader.fail("prepare.inputs", "a list of the rendered files the deck reads")
+    return {
+        "deck": section["deck"],
+        "state": section["state"],
+        "marker": section["marker"],
+        "inputs": list(inputs),
+    }
 
 
 def load_template_dir(path: Path, source: str = "path") -> Template:
@@ -444,6 +478,7 @@ def describe(template: Template) -> dict[str, Any]:
         "description": template.description,
         "content_hash": template.content_hash,
         "deck": template.deck,
+        "prepare": template.prepare,
         "keys": [k for s in template.keys.values() for k in keys_of(s)],
         "parameters": [
             {

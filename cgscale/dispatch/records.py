@@ -14,6 +14,7 @@ from typing import Any, Literal
 
 from cgscale import fileio
 from cgscale.dispatch.errors import RecordError, RunDirError
+from cgscale.dispatch.prepared import PrepareSpec, default_cache
 
 STATEPOINT = "statepoint.json"
 DONE = "DONE.json"
@@ -59,6 +60,14 @@ class RunSpec:
     """Files the render stage wrote; everything else in the directory is an output."""
     outputs: tuple[str, ...] = ()
     """Files a finished run must have produced (besides the screen and the log)."""
+    prepare: PrepareSpec | None = None
+    """The preparation whose stored state the deck starts from (:mod:`.prepared`)."""
+    prepared_cache: Path | None = None
+    """Where prepared states are stored; None: ``<campaign>/prepared``."""
+
+    @property
+    def cache(self) -> Path:
+        return self.prepared_cache or default_cache(self.run_dir)
 
 
 @dataclass(frozen=True)
@@ -127,7 +136,19 @@ def load_spec(run_dir: Path) -> RunSpec:
         completion=completion,
         inputs=names["inputs"],
         outputs=names["outputs"],
+        prepare=PrepareSpec.from_json(data.get("prepare"), path),
+        prepared_cache=_prepared_cache(data, path),
     )
+
+
+def _prepared_cache(data: dict[str, Any], path: Path) -> Path | None:
+    execution = data.get("execution")
+    value = execution.get("prepared_cache") if isinstance(execution, dict) else None
+    if value is None:
+        return None
+    if not isinstance(value, str) or not value:
+        raise RunDirError(path, "execution.prepared_cache: must be a directory path or null")
+    return Path(value)
 
 
 def _read_json_record(path: Path) -> dict[str, Any] | None:

@@ -19,7 +19,6 @@ the directory against two dispatchers at once.
 from __future__ import annotations
 
 import contextlib
-import hashlib
 import os
 import shutil
 import signal
@@ -36,6 +35,16 @@ import numpy as np
 from cgscale.dispatch.assess import _assess, _signal_name
 from cgscale.dispatch.errors import DispatchError, RecordError, RunBusyError
 from cgscale.dispatch.launch import launch_argv, which
+from cgscale.dispatch.prepared import (
+    StoredState,
+    key_lock,
+    link_state,
+    preparation_key,
+    publish,
+    read_stored,
+    sha256_file,
+    staging_dir,
+)
 from cgscale.dispatch.records import (
     ATTEMPTS,
     DONE,
@@ -60,6 +69,9 @@ from cgscale.dispatch.records import (
     write_json_atomic,
 )
 from cgscale.layout import locked
+
+#: The loading's own log while it runs; then joined after the preparation's into log.liggghts.
+LOADING_LOG = "log.loading.liggghts"
 
 __all__ = [
     "ATTEMPTS",
@@ -100,6 +112,12 @@ def _valid_done(spec: RunSpec, deck_sha256: str) -> dict[str, Any] | None:
         )
     if record.get("deck_sha256") != deck_sha256:
         raise RecordError(path, f"the deck {spec.deck} changed since this run finished; {hint}")
+    if spec.prepare is not None:
+        key = preparation_key(spec.run_dir, spec.prepare)
+        if (record.get("prepared") or {}).get("key") != key:
+            raise RecordError(
+                path, f"the preparation {spec.prepare.deck} changed since this run finished; {hint}"
+            )
     missing = [name for name in (SCREEN, LOG, *spec.outputs) if not (spec.run_dir / name).is_file()]
     if missing:
         raise RecordError(path, f"output(s) {', '.join(missing)} missing; {hint}")
@@ -111,7 +129,7 @@ def check_done(run_dir: Path) -> dict[str, Any] | None:
 
     :class:`RecordError` when the DONE.json no longer matches the directory."""
     spec = load_spec(Path(run_dir))
-    return _valid_done(spec, _sha256(spec.run_dir / spec.deck))
+    return _valid_done(spec, sha256_file(spec.run_dir / spec.deck))
 
 
 def _previous_attempts(run_dir: Path) -> int:
@@ -151,7 +169,9 @@ def _locked(run_dir: Path) -> contextlib.AbstractContextManager[object]:
 # ------------------------------------------------------------------ the process
 
 
-def build_argv(deck: str, *, liggghts: str, mpi_ranks: int, launcher: str = "mpirun") -> list[str]:
+def build_argv(
+    deck: str, *, liggghts: str, mpi_ranks: int, launcher: str = "mpirun", log: str = LOG
+) -> list[str]:
     """``[LAUNCHER -np N] stdbuf -oL liggghts -in DECK -log log.liggghts``.
 
     ``stdbuf`` wraps ``liggghts`` itself (every rank), since that is whose stdout must be
@@ -162,7 +182,7 @@ def build_argv(deck: str, *, liggghts: str, mpi_ranks: int, launcher: str = "mpi
         raise DispatchError(f"the number of MPI ranks must be at least 1, got {mpi_ranks}")
     exe = which(liggghts, "install LIGGGHTS (apt-get install liggghts) or give its path")
     stdbuf = which("stdbuf", "it is part of GNU coreutils")
-    argv = [stdbuf, "-oL", exe, "-in", deck, "-log", LOG]
+    argv = [stdbuf, "-oL", exe, "-in", deck, "-log", log]
     if mpi_ranks > 1:
         argv = launch_argv(argv, launcher, mpi_ranks)
     # die with the thread that started it, even on a kill -9 of cgscale (Linux only)
@@ -228,11 +248,16 @@ def _execute(
     timeout: float | None,
     grace: float,
     cancel: threading.Event | None = None,
+    *,
+    append: bool = False,
 ) -> _Execution:
+    """Run ``argv`` in ``run_dir``, its stdout to ``screen.txt`` (appended to with
+    ``append``), its stderr to ``stderr.txt``."""
     started = _now()
     t0 = time.monotonic()
     timed_out = cancelled = False
-    with (run_dir / SCREEN).open("wb") as out, (run_dir / STDERR).open("wb") as err:
+    mode = "ab" if append else "wb"
+    with (run_dir / SCREEN).open(mode) as out, (run_dir / STDERR).open(mode) as err:
         proc = subprocess.Popen(
             argv,
             cwd=run_dir,
@@ -267,14 +292,6 @@ def _execute(
 # ------------------------------------------------------------------ the entry point
 
 
-def _sha256(path: Path) -> str:
-    digest = hashlib.sha256()
-    with path.open("rb") as fh:
-        for chunk in iter(lambda: fh.read(1 << 20), b""):
-            digest.update(chunk)
-    return digest.hexdigest()
-
-
 def run_one(
     run_dir: str | Path,
     *,
@@ -296,29 +313,35 @@ def run_one(
     if timeout is not None and not timeout > 0:
         raise DispatchError(f"timeout must be a positive number of seconds, got {timeout}")
     spec = load_spec(run_dir)
-    deck_sha256 = _sha256(run_dir / spec.deck)
+    deck_sha256 = sha256_file(run_dir / spec.deck)
     with _locked(run_dir):
         done = _valid_done(spec, deck_sha256)
         if done is not None:
             return RunOutcome("done", None, run_dir / DONE, done, reused=True)
-        argv = build_argv(spec.deck, liggghts=liggghts, mpi_ranks=mpi_ranks, launcher=launcher)
         attempt = _set_aside_outputs(spec)
-
-        ex = _execute(argv, run_dir, timeout, kill_grace, cancel)
+        prepared: dict[str, Any] | None = None
+        wall_before = 0.0
+        if spec.prepare is not None:
+            made = _prepare(
+                spec, liggghts, mpi_ranks, launcher, timeout, kill_grace, cancel, attempt
+            )
+            if isinstance(made, RunOutcome):
+                return made
+            stored, prepared = made
+            wall_before = float(prepared.get("wall_s") or 0.0) if not prepared["reused"] else 0.0
+            link_state(stored, run_dir, spec.prepare.state)
+            shutil.copyfile(stored.directory / SCREEN, run_dir / SCREEN)
+            shutil.copyfile(stored.directory / STDERR, run_dir / STDERR)
+        log_name = LOADING_LOG if spec.prepare is not None else LOG
+        argv = build_argv(
+            spec.deck, liggghts=liggghts, mpi_ranks=mpi_ranks, launcher=launcher, log=log_name
+        )
+        ex = _execute(argv, run_dir, timeout, kill_grace, cancel, append=spec.prepare is not None)
+        if spec.prepare is not None:
+            _join_logs(stored.directory / LOG, run_dir / LOADING_LOG, run_dir / LOG)
         # stopped by us, even if LIGGGHTS exited by itself first (it got the signal too)
         if ex.cancelled or (cancel is not None and cancel.is_set()):
-            record = {
-                "run_id": spec.run_id,
-                "status": "interrupted",
-                "reason": "interrupted: the campaign was stopped (SIGINT or SIGTERM)",
-                "attempt": attempt,
-                "wall_s": ex.wall_s,
-                "started": ex.started,
-                "finished": ex.finished,
-                "host": socket.gethostname(),
-            }
-            write_json_atomic(run_dir / INTERRUPTED, record)
-            return RunOutcome("interrupted", record["reason"], run_dir / INTERRUPTED, record)
+            return _interrupted(spec, attempt, ex, prepared)
         problems, screen, df, step_col = _assess(spec, ex, timeout)
         missing = [name for name in spec.outputs if not (run_dir / name).is_file()]
         if missing and not problems:
@@ -330,7 +353,7 @@ def run_one(
         common = {
             "attempt": attempt,
             "exit_code": ex.returncode,
-            "wall_s": ex.wall_s,
+            "wall_s": round(ex.wall_s + wall_before, 3),
             "steps": steps,
             "n_thermo_rows": len(df),
             "liggghts_version": screen.version,
@@ -341,22 +364,156 @@ def run_one(
             "finished": ex.finished,
             "host": socket.gethostname(),
             "argv": argv,
+            **({"prepared": prepared} if prepared is not None else {}),
         }
         if not problems:
             record = {"run_id": spec.run_id, "status": "done", **common}
             write_json_atomic(run_dir / DONE, record)
             return RunOutcome("done", None, run_dir / DONE, record)
+        return _failed(spec, problems, ex, common, screen)
 
-        reason = " ".join(problems[0].split())  # one line, whatever the deck printed
+
+def _failed(
+    spec: RunSpec, problems: list[str], ex: _Execution, common: dict[str, Any], screen: Any
+) -> RunOutcome:
+    reason = " ".join(problems[0].split())  # one line, whatever the deck printed
+    record = {
+        "run_id": spec.run_id,
+        "status": "failed",
+        "reason": reason,
+        "problems": [" ".join(p.split()) for p in problems],
+        "signal": _signal_name(-ex.returncode) if ex.returncode < 0 else None,
+        "timed_out": ex.timed_out,
+        **common,
+        "screen_tail": list(screen.tail),
+    }
+    write_json_atomic(spec.run_dir / FAILED, record)
+    return RunOutcome("failed", reason, spec.run_dir / FAILED, record)
+
+
+def _interrupted(
+    spec: RunSpec, attempt: int, ex: _Execution, prepared: dict[str, Any] | None
+) -> RunOutcome:
+    record = {
+        "run_id": spec.run_id,
+        "status": "interrupted",
+        "reason": "interrupted: the campaign was stopped (SIGINT or SIGTERM)",
+        "attempt": attempt,
+        "wall_s": ex.wall_s,
+        "started": ex.started,
+        "finished": ex.finished,
+        "host": socket.gethostname(),
+        **({"prepared": prepared} if prepared is not None else {}),
+    }
+    write_json_atomic(spec.run_dir / INTERRUPTED, record)
+    return RunOutcome("interrupted", record["reason"], spec.run_dir / INTERRUPTED, record)
+
+
+# ------------------------------------------------------------------ the preparation
+
+
+def _join_logs(first: Path, second: Path, out: Path) -> None:
+    """``out`` = ``first`` then ``second`` (removed); a missing part is left out."""
+    with out.open("wb") as dst:
+        for part in (first, second):
+            if part.is_file():
+                with part.open("rb") as src:
+                    shutil.copyfileobj(src, dst)
+    second.unlink(missing_ok=True)
+
+
+def _prepare(
+    spec: RunSpec,
+    liggghts: str,
+    mpi_ranks: int,
+    launcher: str,
+    timeout: float | None,
+    kill_grace: float,
+    cancel: threading.Event | None,
+    attempt: int,
+) -> tuple[StoredState, dict[str, Any]] | RunOutcome:
+    """The run's prepared state, reused when stored and valid, else made now (in a staging
+    directory renamed into place under the key's lock). A failed or stopped preparation is the
+    run's outcome (its record written, the preparation's screen and log copied beside it)."""
+    prepare = spec.prepare
+    assert prepare is not None
+    run_dir, cache = spec.run_dir, spec.cache
+    key = preparation_key(run_dir, prepare)
+    with key_lock(cache, key, cancel) as held:
+        if not held:
+            ex = _Execution(0, False, True, 0.0, _now(), _now())
+            return _interrupted(spec, attempt, ex, {"key": key, "reused": False})
+        stored, broken = read_stored(cache, key)
+        if stored is not None:
+            return stored, _prepared_entry(stored, reused=True)
+        staging = staging_dir(cache, key)
+        for name in prepare.files:
+            shutil.copyfile(run_dir / name, staging / name)
+        argv = build_argv(prepare.deck, liggghts=liggghts, mpi_ranks=mpi_ranks, launcher=launcher)
+        ex = _execute(argv, staging, timeout, kill_grace, cancel)
+        entry = {"key": key, "reused": False, "wall_s": ex.wall_s, "remade": broken}
+        if ex.cancelled or (cancel is not None and cancel.is_set()):
+            shutil.rmtree(staging, ignore_errors=True)
+            return _interrupted(spec, attempt, ex, entry)
+        failure = spec.completion.failure if spec.completion is not None else "run_failed"
+        prep_spec = RunSpec(
+            run_dir=staging,
+            run_id=spec.run_id,
+            deck=prepare.deck,
+            completion=Completion(
+                marker=prepare.marker, start_marker=f"{prepare.marker}_start", failure=failure
+            ),
+            outputs=(prepare.state,),
+        )
+        problems, screen, df, step_col = _assess(prep_spec, ex, timeout)
+        if not (staging / prepare.state).is_file() and not problems:
+            problems.append(f"the preparation wrote no {prepare.state}")
+        steps = None
+        if step_col is not None and not df.empty and np.isfinite(df[step_col].iloc[-1]):
+            steps = int(df[step_col].iloc[-1])
+        if problems:
+            for name in (SCREEN, LOG, STDERR):
+                if (staging / name).is_file():
+                    shutil.copyfile(staging / name, run_dir / name)
+            shutil.rmtree(staging, ignore_errors=True)
+            problems = [f"preparation: {problems[0]}", *problems[1:]]
+            common = {
+                "attempt": attempt,
+                "exit_code": ex.returncode,
+                "wall_s": ex.wall_s,
+                "steps": steps,
+                "n_thermo_rows": len(df),
+                "liggghts_version": screen.version,
+                "deck": prepare.deck,
+                "started": ex.started,
+                "finished": ex.finished,
+                "host": socket.gethostname(),
+                "argv": argv,
+                "prepared": {**entry, "status": "failed"},
+            }
+            return _failed(spec, problems, ex, common, screen)
         record = {
-            "run_id": spec.run_id,
-            "status": "failed",
-            "reason": reason,
-            "problems": [" ".join(p.split()) for p in problems],
-            "signal": _signal_name(-ex.returncode) if ex.returncode < 0 else None,
-            "timed_out": ex.timed_out,
-            **common,
-            "screen_tail": list(screen.tail),
+            "state": prepare.state,
+            "deck": prepare.deck,
+            "inputs": {name: sha256_file(staging / name) for name in prepare.files},
+            "steps": steps,
+            "wall_s": ex.wall_s,
+            "liggghts_version": screen.version,
+            "mpi_ranks": mpi_ranks,
+            "made_by": spec.run_id,
+            "host": socket.gethostname(),
         }
-        write_json_atomic(run_dir / FAILED, record)
-        return RunOutcome("failed", reason, run_dir / FAILED, record)
+        stored = publish(staging, cache, key, record)
+        return stored, {**_prepared_entry(stored, reused=False), "remade": broken}
+
+
+def _prepared_entry(stored: StoredState, *, reused: bool) -> dict[str, Any]:
+    """What a run's record says of its prepared state."""
+    return {
+        "key": stored.key,
+        "reused": reused,
+        "directory": str(stored.directory),
+        "state_sha256": stored.record.get("state_sha256"),
+        "steps": stored.record.get("steps"),
+        "wall_s": stored.record.get("wall_s"),
+    }

@@ -52,6 +52,8 @@ class RunStatus:
     attempt: int | None
     reason: str | None
     run_dir: Path
+    prepared: str | None = None
+    """A finished run's prepared state: ``made`` (by this run) or ``reused``; None without."""
 
     def to_json(self) -> dict[str, Any]:
         return {
@@ -63,6 +65,7 @@ class RunStatus:
             "wall_s": self.wall_s,
             "attempt": self.attempt,
             "reason": self.reason,
+            "prepared": self.prepared,
         }
 
 
@@ -103,6 +106,7 @@ def run_status(run_dir: Path, current: bool, plan: dict[str, Any] | None = None)
     else:
         state = RunState.PENDING
     record = record or {}
+    prepared = record.get("prepared") if isinstance(record.get("prepared"), dict) else None
     return RunStatus(
         run_id=run_dir.name,
         state=state,
@@ -113,6 +117,7 @@ def run_status(run_dir: Path, current: bool, plan: dict[str, Any] | None = None)
         attempt=record.get("attempt"),
         reason=record.get("reason"),
         run_dir=run_dir,
+        prepared=None if prepared is None else ("reused" if prepared.get("reused") else "made"),
     )
 
 
@@ -135,8 +140,101 @@ def counts(statuses: list[RunStatus]) -> dict[str, int]:
     return {state.value: sum(s.state is state for s in statuses) for state in RunState}
 
 
+@dataclass(frozen=True)
+class PreparedSummary:
+    """The prepared states of a campaign (:mod:`cgscale.dispatch.prepared`)."""
+
+    cache: Path
+    shared: bool
+    """``execution.prepared_cache``: other campaigns may use its states."""
+    needed: int
+    """Keys the campaign's current rendered runs need."""
+    made: int
+    """Of those, stored (and whole, by size)."""
+    broken: int
+    """Of those, stored but failing their record (remade by the next run that needs them)."""
+    runs_made: int
+    runs_reused: int
+    """Finished runs that made their state, and that reused one."""
+    stale: tuple[Path, ...]
+    """Stored states no current run needs (the campaign's own cache only)."""
+    leftovers: tuple[Path, ...]
+    """Staging directories of killed preparations."""
+
+    def to_json(self) -> dict[str, Any]:
+        return {
+            "cache": str(self.cache),
+            "shared": self.shared,
+            "needed": self.needed,
+            "made": self.made,
+            "to_make": self.needed - self.made,
+            "broken": self.broken,
+            "runs_made": self.runs_made,
+            "runs_reused": self.runs_reused,
+            "stale": [str(p) for p in self.stale],
+            "leftovers": [str(p) for p in self.leftovers],
+        }
+
+    def line(self) -> str:
+        text = (
+            f"prepared states ({self.cache}{', shared' if self.shared else ''}): "
+            f"{self.needed} needed, {self.made} made, {self.needed - self.made} to make; "
+            f"{self.runs_made} runs made theirs, {self.runs_reused} reused one"
+        )
+        extra = [
+            f"{n} {what}"
+            for n, what in (
+                (self.broken, "broken (remade when needed)"),
+                (len(self.stale), "stale"),
+                (len(self.leftovers), "left by a killed preparation"),
+            )
+            if n
+        ]
+        return text + ("; " + ", ".join(extra) if extra else "")
+
+
+def prepared_summary(
+    campaign_dir: Path, statuses: list[RunStatus] | None = None
+) -> PreparedSummary | None:
+    """The campaign's prepared states; None if none of its runs has a preparation."""
+    from cgscale.dispatch.prepared import (
+        default_cache,
+        key_state,
+        needed_keys,
+        staging_leftovers,
+        stored_keys,
+    )
+
+    statuses = campaign_status(campaign_dir) if statuses is None else statuses
+    current = [s.run_dir for s in statuses if s.state is not RunState.STALE]
+    rendered = [d for d in current if (d / STATEPOINT).is_file()]
+    keys = needed_keys(rendered)
+    if not keys:
+        return None
+    first = _json(rendered[0] / STATEPOINT) or {}
+    shared_path = (first.get("execution") or {}).get("prepared_cache")
+    cache = Path(shared_path) if shared_path else default_cache(rendered[0])
+    states = {key: key_state(cache, key) for key in keys}
+    stale: tuple[Path, ...] = ()
+    if not shared_path:
+        stale = tuple(cache / k for k in stored_keys(cache) if k not in keys)
+    return PreparedSummary(
+        cache=cache,
+        shared=bool(shared_path),
+        needed=len(keys),
+        made=sum(v == "made" for v in states.values()),
+        broken=sum(v == "broken" for v in states.values()),
+        runs_made=sum(s.prepared == "made" for s in statuses if s.state is RunState.DONE),
+        runs_reused=sum(s.prepared == "reused" for s in statuses if s.state is RunState.DONE),
+        stale=stale,
+        leftovers=tuple(staging_leftovers(cache)),
+    )
+
+
 def clean_stale(campaign_dir: Path, confirm: Callable[[list[Path]], bool]) -> list[Path] | None:
-    """Remove the directories of the campaign's stale runs once ``confirm(paths)`` agrees.
+    """Remove the directories of the campaign's stale runs, its stale prepared states (those
+    no current run needs; never in a shared ``execution.prepared_cache``) and the staging
+    directories of killed preparations, once ``confirm(paths)`` agrees.
 
     The campaign lock is held throughout, so no ``cgscale run`` starts or runs meanwhile.
     Returns the removed directories (``[]``: nothing stale), or None when refused.
@@ -144,11 +242,17 @@ def clean_stale(campaign_dir: Path, confirm: Callable[[list[Path]], bool]) -> li
     from cgscale.dispatch.lock import acquire
 
     with acquire(campaign_dir):
-        stale = [s.run_dir for s in campaign_status(campaign_dir) if s.state is RunState.STALE]
+        statuses = campaign_status(campaign_dir)
+        stale = [s.run_dir for s in statuses if s.state is RunState.STALE]
+        prepared = prepared_summary(campaign_dir, statuses)
+        if prepared is not None:
+            stale += [*prepared.stale, *prepared.leftovers]
         if not stale:
             return []
         if not confirm(stale):
             return None
         for path in stale:
             shutil.rmtree(path)
+        for path in prepared.stale if prepared is not None else ():
+            (path.parent / f"{path.name}.lock").unlink(missing_ok=True)
     return stale

@@ -109,6 +109,9 @@ class ExecutionSpec(_Section):
     launcher: Annotated[str, AfterValidator(_launcher)] = "mpirun"
     """How more than one MPI rank is started: mpirun, mpiexec, srun, or a template string
     with ``{command}`` and ``{ranks}`` (:mod:`cgscale.dispatch.launch`)."""
+    prepared_cache: str | None = None
+    """A directory of prepared states shared by campaigns (relative to the campaign file);
+    default ``OUT/<campaign>/prepared`` (:mod:`cgscale.dispatch.prepared`)."""
 
 
 class CampaignSpec(_Section):

@@ -19,6 +19,16 @@ description: >-
 # a run to count as complete.
 deck: in.biaxial2d
 completion: {marker: loading_done, failure: run_failed}
+# The preparation, a deck of its own (rendered from in.biaxial2d_prepare.j2): growth and
+# consolidation, ending in the LIGGGHTS restart file `state` and the marker. Its key is the
+# hash of that deck and the `inputs` it reads, so nothing of the loading or the analysis
+# enters it; cgscale stores the state once per key (OUT/<campaign>/prepared/<key>/ or
+# execution.prepared_cache) and every run's loading deck starts from it (read_restart).
+prepare:
+  deck: in.biaxial2d_prepare
+  state: prepared.restart
+  marker: prepared
+  inputs: [particles.data, bottom.stl, left.stl, right.stl, top.stl]
 # Files a finished run must have written, besides screen.txt and log.liggghts.
 outputs: [contacts.dump, particles_start.dump, particles_end.dump]
 
@@ -105,7 +115,7 @@ keys:
   numerics:
     keys:
       timestep_fraction: {unit: "1", gt: 0, le: 1, default: 0.1,
-                          help: "time step as a fraction of the Rayleigh time of the smallest particle (hertz) or of the collision time pi sqrt(m / (2 k_n)) of two smallest ones (hooke)"}
+                          help: "time step as a fraction of the Rayleigh time of the smallest particle (hertz) or of the collision time pi sqrt(m / (2 k_n)) of two smallest ones (hooke); the loading's, and the preparation's unless preparation.timestep_fraction says otherwise"}
   consolidation:
     help: >-
       growth and consolidation before loading; durations default to multiples of the time
@@ -166,6 +176,14 @@ keys:
         default: 0.003
         help: >-
           densifying stops once the porosity is at most sample.porosity plus this
+      timestep_fraction:
+        unit: "1"
+        gt: 0
+        le: 1
+        default: null
+        help: >-
+          the preparation's time step, as numerics.timestep_fraction (default: that one);
+          set it to sweep the loading's time step on the same prepared samples
       densify_friction:
         unit: "1"
         ge: 0
@@ -268,6 +286,9 @@ parameters:
                        from: "numerics.timestep_fraction * contact_time(material, sample)",
                        doc: "numerics.timestep_fraction x the Rayleigh time of the smallest particle
                          (hertz) or the collision time of two smallest ones (hooke)"}
+  preparation_timestep: {quantity: time_step, level: particle,
+                       from: "(preparation.timestep_fraction or numerics.timestep_fraction) * contact_time(material, sample)",
+                       doc: "the preparation's time step (growth and consolidation): preparation.timestep_fraction, default numerics.timestep_fraction, of the same contact time"}
   neighbor_skin:      {quantity: length, level: particle, from: 0.5 * sample.radius.min,
                        doc: "neighbour skin, half the smallest radius"}
   adapt_interval:     {unit: "1", level: particle, from: 10,
@@ -351,6 +372,9 @@ parameters:
   loading_duration:   {quantity: time, level: system,
                        from: "loading.max_axial_strain / loading.axial_strain_rate + 0.5 * loading.ramp_transits * transit_time(sample.height, contact_modulus(material, sample), material.density)",
                        doc: "max_axial_strain / axial_strain_rate, and half the ramp (the strain the plate's ramp falls behind a full-speed start)"}
+  preparation_thermo_interval: {quantity: time, level: system,
+                       from: "0.25 * transit_time(sample.height, contact_modulus(material, sample), material.density)",
+                       doc: "thermo output during growth and consolidation: a quarter of a wave transit time (not the loading's interval: the preparation does not depend on the loading)"}
   thermo_interval:    {quantity: time, level: system,
                        from: "(output.thermo_strain_interval or (1 / 100) * loading.max_axial_strain) / loading.axial_strain_rate",
                        doc: "output.thermo_strain_interval / axial_strain_rate"}
@@ -375,6 +399,11 @@ render_checks:
       servo velocity {max(servo_velocity, preparation_servo_velocity):.3g} m/s must stay below skin / (2 dt) =
       {neighbor_skin / (2.0 * timestep):.3g} m/s (LIGGGHTS refuses it); lower the confining
       stress or the time step
+  - require: preparation_servo_velocity < neighbor_skin / (2.0 * preparation_timestep)
+    message: >-
+      the preparation's servo velocity {preparation_servo_velocity:.3g} m/s must stay below
+      skin / (2 dt) = {neighbor_skin / (2.0 * preparation_timestep):.3g} m/s of its time step
+      (LIGGGHTS refuses it); lower preparation.timestep_fraction or the confining stress
 
 # The packing cgscale generates for each run (random sequential addition of discs in
 # [0, width] x [0, height] at radii shrunk by the packing's g; the deck grows them by
@@ -391,17 +420,18 @@ packing:
 # dump intervals are whole multiples of each other, the loading a whole number of dump
 # intervals, growth a whole number of chunks of adapt_interval steps.
 steps:
+  thermo_prep: ceil_steps(preparation_thermo_interval / preparation_timestep)
   thermo: ceil_steps(thermo_interval / timestep)
   dump: ceil_steps(dump_interval / (thermo * timestep)) * thermo
-  growth_chunk: ceil_steps(growth_duration / (growth_chunks * adapt_interval * timestep)) * adapt_interval
+  growth_chunk: ceil_steps(growth_duration / (growth_chunks * adapt_interval * preparation_timestep)) * adapt_interval
   growth: growth_chunk * growth_chunks
-  settle_chunk: ceil_steps(settle_duration / (growth_chunks * adapt_interval * timestep)) * adapt_interval
+  settle_chunk: ceil_steps(settle_duration / (growth_chunks * adapt_interval * preparation_timestep)) * adapt_interval
   settle: "settle_chunk * growth_chunks if settle_duration > 0 else 0"
-  check: ceil_steps(check_interval / timestep)
-  check_max: ceil_steps(consolidation_max_duration / (check * timestep))
+  check: ceil_steps(check_interval / preparation_timestep)
+  check_max: ceil_steps(consolidation_max_duration / (check * preparation_timestep))
   consolidation_max: check * check_max
-  probe: ceil_steps(probe_interval / timestep)
-  probe_max: ceil_steps(consolidation_max_duration / (probe * timestep))
+  probe: ceil_steps(probe_interval / preparation_timestep)
+  probe_max: ceil_steps(consolidation_max_duration / (probe * preparation_timestep))
   loading: ceil_steps(loading_duration / (dump * timestep)) * dump
   ramp_stage: "ceil_steps(ramp_duration / (ramp_stages * timestep)) if ramp_duration > 0 else 0"
   loading_rest: loading - ramp_stage * ramp_stages

@@ -17,6 +17,8 @@ description: >-
   stress-controlled cell (fix deform, proportional servo on the pair-virial stress), then
   axial loading at a constant strain rate with the lateral stress servo-controlled.
 deck: in.biaxial2d_periodic
+# one deck, preparation and loading together (not yet split as biaxial2d is)
+prepare: null
 
 keys:
   material:
