@@ -1,6 +1,7 @@
-"""Regenerate the README's command examples by running the commands.
+"""Regenerate the command examples of the README and the docs pages by running the commands.
 
-Each example the script owns sits between two HTML comments::
+The pages are ``README.md``, ``docs/*.md`` and ``templates/*/README.md`` (``PAGES``). Each
+example the script owns sits between two HTML comments::
 
     <!-- example: cgscale expand campaigns/smoke.yaml --json | items=1 -->
     ```console
@@ -9,17 +10,18 @@ Each example the script owns sits between two HTML comments::
     ```
     <!-- /example -->
 
-The command runs (in README order, all in one temporary directory holding a copy of
-``campaigns/``) through ``python -m cgscale``; its stdout is abbreviated and written
+The command runs (in page order, each page in a temporary directory of its own holding a copy
+of ``campaigns/``) through ``python -m cgscale``; its stdout is abbreviated and written
 between the markers. Options after ``|``: ``items=N`` (list entries kept, default 1),
 ``keys=N`` (mapping entries kept, default all), ``lines=N`` (lines of text output kept),
 ``drop=K1,K2`` (keys left out, default ``seconds``: no timings). Floats are shown to five
 significant digits, the temporary directory as ``runs`` is already relative, the checkout's
 path as ``.``. Only commands that need no LIGGGHTS belong here.
 
-``python scripts/readme_examples.py`` rewrites README.md; ``--check`` exits 1 with a
-one-line summary when it is stale. Run ids quoted elsewhere in the README (illustrative
-examples of commands that need LIGGGHTS) must be ids the generated examples show.
+``python scripts/readme_examples.py`` rewrites every page; ``--check`` exits 1 with a
+one-line summary per stale page. Run ids quoted elsewhere in the pages (illustrative
+examples of commands that need LIGGGHTS) must be ids the generated examples (of any page)
+show; when an example's run id changes, the rewrite changes its quotes on every page.
 """
 
 from __future__ import annotations
@@ -39,7 +41,8 @@ from pathlib import Path
 from typing import Any
 
 ROOT = Path(__file__).resolve().parents[1]
-README = ROOT / "README.md"
+#: the pages whose examples the script owns, relative to the checkout, in this order
+PAGES = ("README.md", "docs/*.md", "templates/*/README.md")
 WIDTH = 92
 BLOCK = re.compile(
     r"^(?P<open><!-- example: (?P<spec>[^\n]+?) -->\n)(?P<body>.*?)(?P<close>^<!-- /example -->$)",
@@ -74,7 +77,7 @@ class Example:
             elif name in ("items", "keys", "lines"):
                 values[name] = int(value)
             else:
-                raise SystemExit(f"README.md: unknown example option {option!r} in {spec!r}")
+                raise SystemExit(f"unknown example option {option!r} in {spec!r}")
         return cls(command=command.strip(), **values)
 
 
@@ -137,7 +140,7 @@ def _format(value: Any, indent: int = 0, prefix: str = "") -> list[str]:
 def _output(example: Example, cwd: Path) -> str:
     argv = shlex.split(example.command)
     if argv[0] != "cgscale":
-        raise SystemExit(f"README.md: example {example.command!r} does not start with cgscale")
+        raise SystemExit(f"example {example.command!r} does not start with cgscale")
     env = dict(os.environ, COLUMNS="100", NO_COLOR="1", TERM="dumb")
     done = subprocess.run(
         [sys.executable, "-m", "cgscale", *argv[1:]],
@@ -149,8 +152,7 @@ def _output(example: Example, cwd: Path) -> str:
     )
     if done.returncode != 0:
         raise SystemExit(
-            f"README.md: `{example.command}` exited {done.returncode}: "
-            f"{done.stderr.strip().splitlines()[-1:]}"
+            f"`{example.command}` exited {done.returncode}: {done.stderr.strip().splitlines()[-1:]}"
         )
     text = done.stdout.replace(str(cwd), "runs").replace(str(ROOT), ".")
     try:
@@ -169,67 +171,100 @@ def _block(example: Example, cwd: Path) -> str:
     return f"```console\n{shown}\n```\n"
 
 
-def generate(text: str) -> tuple[str, list[str]]:
-    """The README with every owned example regenerated, and the run ids they show.
+def pages(root: Path = ROOT) -> dict[str, Path]:
+    """The pages of ``PAGES`` under root, by their path relative to it."""
+    found: dict[str, Path] = {}
+    for pattern in PAGES:
+        for path in sorted(root.glob(pattern)):
+            found.setdefault(path.relative_to(root).as_posix(), path)
+    return found
 
-    A run id quoted outside the examples (an illustrative one) that an example showed at the
-    same place before is replaced by the id the example shows now.
+
+def generate(texts: dict[str, str]) -> tuple[dict[str, str], list[str]]:
+    """Every page (name: text) with its owned examples regenerated, and the run ids they show.
+
+    A run id quoted outside the examples (an illustrative one, on any page) that an example
+    showed before is replaced by the id that example shows now.
     """
-    with tempfile.TemporaryDirectory(prefix="cgscale-readme-") as tmp:
-        cwd = Path(tmp)
-        shutil.copytree(ROOT / "campaigns", cwd / "campaigns")
+    pieces: dict[str, tuple[list[str], list[str]]] = {}
+    renamed: dict[str, str] = {}
+    for name, text in texts.items():
         prose: list[str] = []
         blocks: list[str] = []
-        renamed: dict[str, str] = {}
-        end = 0
-        for match in BLOCK.finditer(text):
-            block = _block(Example.parse(match["spec"]), cwd)
-            before, after = RUN_ID.findall(match["body"]), RUN_ID.findall(block)
-            if len(before) == len(after):
-                renamed.update(zip(before, after, strict=True))
-            prose.append(text[end : match.start("body")])
-            blocks.append(block)
-            end = match.start("close")
+        with tempfile.TemporaryDirectory(prefix="cgscale-readme-") as tmp:
+            cwd = Path(tmp)
+            shutil.copytree(ROOT / "campaigns", cwd / "campaigns")
+            end = 0
+            for match in BLOCK.finditer(text):
+                try:
+                    block = _block(Example.parse(match["spec"]), cwd)
+                except SystemExit as error:
+                    raise SystemExit(f"{name}: {error}") from None
+                before, after = RUN_ID.findall(match["body"]), RUN_ID.findall(block)
+                if len(before) == len(after):
+                    renamed.update(zip(before, after, strict=True))
+                prose.append(text[end : match.start("body")])
+                blocks.append(block)
+                end = match.start("close")
         prose.append(text[end:])
-    shown = [i for block in blocks for i in RUN_ID.findall(block)]
-    pieces = [RUN_ID.sub(lambda m: renamed.get(m[0], m[0]), piece) for piece in prose]
-    out = "".join(p + b for p, b in zip(pieces, [*blocks, ""], strict=True))
+        pieces[name] = (prose, blocks)
+    shown = [i for _, blocks in pieces.values() for block in blocks for i in RUN_ID.findall(block)]
+    out: dict[str, str] = {}
+    for name, (prose, blocks) in pieces.items():
+        prose = [RUN_ID.sub(lambda m: renamed.get(m[0], m[0]), piece) for piece in prose]
+        out[name] = "".join(p + b for p, b in zip(prose, [*blocks, ""], strict=True))
     return out, shown
 
 
 def stray_run_ids(text: str, shown: list[str]) -> list[str]:
-    """Run ids in the README outside its generated examples that none of them shows."""
+    """Run ids in a page outside its generated examples that no example shows."""
     outside = BLOCK.sub("", text)
     return sorted({i for i in RUN_ID.findall(outside) if i not in set(shown)})
 
 
+def _stray(texts: dict[str, str], shown: list[str]) -> list[str]:
+    """One line per page that quotes run ids no generated example shows."""
+    return [
+        f"{name} quotes run ids no generated example shows: {', '.join(stray)}"
+        for name, text in texts.items()
+        if (stray := stray_run_ids(text, shown))
+    ]
+
+
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--check", action="store_true", help="exit 1 if README.md is stale")
+    parser.add_argument("--check", action="store_true", help="exit 1 if a page is stale")
     args = parser.parse_args(argv)
-    text = README.read_text(encoding="utf-8")
-    new, shown = generate(text)
-    stray = stray_run_ids(new, shown)
+    paths = pages()
+    texts = {name: path.read_text(encoding="utf-8") for name, path in paths.items()}
+    new, shown = generate(texts)
+    stray = _stray(new, shown)
+    owning = [name for name, text in new.items() if BLOCK.search(text)]
+    count = sum(len(BLOCK.findall(new[name])) for name in owning)
     if args.check:
-        if new != text:
-            diff = list(difflib.unified_diff(text.splitlines(), new.splitlines(), lineterm=""))
-            removed = sum(1 for d in diff if d.startswith("-") and not d.startswith("---"))
-            added = sum(1 for d in diff if d.startswith("+") and not d.startswith("+++"))
-            print(
-                f"README.md is stale: {removed} lines would change, {added} be written "
-                "(run python scripts/readme_examples.py)"
-            )
+        stale = []
+        for name, text in texts.items():
+            if new[name] != text:
+                diff = difflib.unified_diff(text.splitlines(), new[name].splitlines(), lineterm="")
+                lines = [d for d in diff if d[:3] not in ("---", "+++")]
+                removed = sum(1 for d in lines if d.startswith("-"))
+                added = sum(1 for d in lines if d.startswith("+"))
+                stale.append(
+                    f"{name} is stale: {removed} lines would change, {added} be written "
+                    "(run python scripts/readme_examples.py)"
+                )
+        if stale or stray:
+            print("\n".join(stale + stray))
             return 1
-        if stray:
-            print(f"README.md quotes run ids no generated example shows: {', '.join(stray)}")
-            return 1
-        print(f"README.md: {len(BLOCK.findall(text))} examples current")
+        print(f"{count} examples current in {', '.join(owning)}")
         return 0
-    README.write_text(new, encoding="utf-8")
+    for name, path in paths.items():
+        if new[name] != texts[name]:
+            path.write_text(new[name], encoding="utf-8")
     if stray:
-        print(f"README.md quotes run ids no generated example shows: {', '.join(stray)}")
+        print("\n".join(stray))
         return 1
-    print(f"README.md: {len(BLOCK.findall(new))} examples written")
+    print(f"{count} examples written in {', '.join(owning)}")
     return 0
 
 

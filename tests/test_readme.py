@@ -1,4 +1,5 @@
-"""The README's command examples are the output of the commands (scripts/readme_examples.py)."""
+"""The command examples of the README and the docs pages are the output of the commands
+(scripts/readme_examples.py)."""
 
 from __future__ import annotations
 
@@ -29,7 +30,19 @@ def test_readme_examples_are_current() -> None:
         [sys.executable, str(SCRIPT), "--check"], capture_output=True, text=True, check=False
     )
     assert done.returncode == 0, done.stdout + done.stderr
-    assert "examples current" in done.stdout
+    assert "examples current in README.md, " in done.stdout
+
+
+def test_the_pages_are_the_readme_the_docs_and_the_template_readmes(tmp_path: Path) -> None:
+    module = _module()
+    for name in ("README.md", "docs/a.md", "docs/notes/n.md", "templates/t/README.md", "x.md"):
+        (tmp_path / name).parent.mkdir(parents=True, exist_ok=True)
+        (tmp_path / name).write_text("")
+    assert list(module.pages(tmp_path)) == ["README.md", "docs/a.md", "templates/t/README.md"]
+    checked = module.pages()
+    assert "README.md" in checked and "docs/commands.md" in checked
+    for name in checked:  # every page is linked from the README
+        assert name == "README.md" or f"]({name})" in checked["README.md"].read_text()
 
 
 @pytest.mark.slow  # runs every example (python -m cgscale)
@@ -52,22 +65,31 @@ def test_check_fails_on_a_stale_example_and_the_rewrite_fixes_it(
         return outputs[-1][1]
 
     monkeypatch.setattr(module, "_output", output)
-    text = module.README.read_text(encoding="utf-8")
-    stale = text.replace('"n_particles": 805,', '"n_particles": 804,', 1)
-    # an old run id, in the examples and in the illustrative blocks, is replaced everywhere
-    first_id = module.RUN_ID.search(text)[0]
-    assert text.count(first_id) >= 4
-    stale = stale.replace(first_id, "0123456789abcdef")
-    assert stale != text
-    readme = tmp_path / "README.md"
-    readme.write_text(stale, encoding="utf-8")
-    monkeypatch.setattr(module, "README", readme)
+    texts = {name: path.read_text(encoding="utf-8") for name, path in module.pages().items()}
+    stale = dict(texts)
+    (page,) = [name for name, text in texts.items() if '"n_particles": 805,' in text]
+    stale[page] = stale[page].replace('"n_particles": 805,', '"n_particles": 804,', 1)
+    # an old run id, in the examples and in the illustrative blocks of every page, is
+    # replaced everywhere
+    first_id = module.RUN_ID.search(texts[page])[0]
+    assert texts[page].count(first_id) >= 4
+    assert sum(first_id in text for text in texts.values()) >= 2  # also quoted on another page
+    stale = {name: text.replace(first_id, "0123456789abcdef") for name, text in stale.items()}
+    assert stale != texts
+    for name, text in stale.items():
+        (tmp_path / name).parent.mkdir(parents=True, exist_ok=True)
+        (tmp_path / name).write_text(text, encoding="utf-8")
+    pages = module.pages
+    monkeypatch.setattr(module, "pages", lambda: pages(tmp_path))
     assert module.main(["--check"]) == 1
-    assert capsys.readouterr().out.startswith("README.md is stale: ")
+    lines = capsys.readouterr().out.splitlines()
+    assert f"{page} is stale: " in "\n".join(lines)
+    assert all(" is stale: " in line for line in lines)
     replay[:] = outputs
     assert module.main([]) == 0
     assert not replay  # every example replayed
-    assert readme.read_text(encoding="utf-8") == text
+    for name, text in texts.items():
+        assert (tmp_path / name).read_text(encoding="utf-8") == text, name
 
 
 def test_abbreviation_and_stray_run_ids() -> None:
