@@ -479,6 +479,11 @@ def test_smoke_campaign_as_an_array_matches_local_runs(slurm: None, tmp_path: Pa
             want["steps"],
             want["deck_sha256"],
         )
+        # each array task prepared its sample (or waited for the task preparing it) and
+        # loaded it: the same stored state as the local run's, in the campaign's own cache
+        for key in ("key", "state_sha256", "steps"):
+            assert got["prepared"][key] == want["prepared"][key], key
+        assert Path(got["prepared"]["directory"]).parent == root / "prepared"
     states = slurm_states(root)
     assert set(states) == set(run_ids)
     assert set(states.values()) <= {JobState.COMPLETED, JobState.UNKNOWN}

@@ -464,3 +464,18 @@ def test_a_misspelt_name_in_an_expression_fails_when_loaded(
     with pytest.raises(TemplateError) as info:
         templates_module.load_template_dir(folder)
     assert needle in str(info.value) and f"{section}.{entry}" in str(info.value)
+
+
+def test_a_templates_readme_changes_no_run_id(tmp_path: Path) -> None:
+    """The folder's README.md is documentation: editing it keeps the content hash (and so
+    every run id); any other file changes it."""
+    folder = tmp_path / "mine"
+    shutil.copytree(BUILTIN / "biaxial2d", folder)
+    assert (folder / "README.md").is_file()
+    before = templates_module.content_hash(folder)
+    (folder / "README.md").write_text("# edited\n")
+    assert templates_module.content_hash(folder) == before
+    (folder / "README.md").unlink()
+    assert templates_module.content_hash(folder) == before
+    (folder / "_setup.j2").write_text((folder / "_setup.j2").read_text() + "# an edit\n")
+    assert templates_module.content_hash(folder) != before

@@ -162,16 +162,24 @@ class Template:
         }
 
 
+#: A template folder's documentation: read by people, never by a deck, so not hashed.
+DOC_FILES = {"README.md"}
+
+
 def _template_files(path: Path) -> list[Path]:
     return sorted(
         p
         for p in path.rglob("*")
-        if p.is_file() and "__pycache__" not in p.parts and not p.name.endswith(".pyc")
+        if p.is_file()
+        and "__pycache__" not in p.parts
+        and not p.name.endswith(".pyc")
+        and p.relative_to(path).as_posix() not in DOC_FILES
     )
 
 
 def content_hash(path: Path) -> str:
-    """sha256 over every file of the template (relative path and bytes), sorted."""
+    """sha256 over every file of the template (relative path and bytes), sorted; its
+    ``README.md`` left out (editing the documentation changes no run id)."""
     digest = hashlib.sha256()
     for file in _template_files(path):
         digest.update(file.relative_to(path).as_posix().encode())

@@ -9,6 +9,16 @@ complete only if ``CGSCALE loading_done step=E`` is on the screen and, when an e
 for stopping short and becomes the run's. Without ``completion`` a clean exit without any
 error is enough.
 
+Optional ``"prepare": {"deck", "state", "marker", "inputs"}``: the run is two LIGGGHTS
+processes. The preparation deck runs first, once per preparation key, in a staging directory
+of the prepared-state cache (:mod:`cgscale.dispatch.prepared`; reused when stored and its
+checksum holds); its end state is linked into the run directory as ``state`` and the deck
+(the loading) starts from it. ``screen.txt``, ``stderr.txt`` and ``log.liggghts`` then hold
+the preparation's output followed by the loading's, and the record says which state it used
+(``prepared``: key, reused or made). A failed preparation fails the run with its reason
+(prefixed ``preparation:``), its output copied into the run directory; the timeout applies
+to each of the two processes.
+
 Outputs in the run directory: ``screen.txt`` (stdout, line-buffered with ``stdbuf -oL`` so an
 MPI abort cannot swallow it), ``stderr.txt``, ``log.liggghts``, then exactly one record,
 ``DONE.json`` or ``FAILED.json``, written atomically. A valid ``DONE.json`` is final: a later
