@@ -123,11 +123,15 @@ def test_run_through_a_stub_launcher_and_liggghts(stubs: Path, tmp_path: Path) -
             shutil.which("stdbuf"),
             "-oL",
             str(wrapper),
-            *("-in", "in.biaxial2d", "-log", "log.liggghts"),
+            *("-in", "in.biaxial2d", "-log", "log.loading.liggghts"),  # the loading's
         ][-9:]
     )
-    assert (stubs / "mpirun.argv").read_text().count("-np 2 --oversubscribe") == 1
-    assert (stubs / "liggghts.argv").read_text().startswith("-in in.biaxial2d")
+    # two launches through both: the preparation, then the loading
+    assert (stubs / "mpirun.argv").read_text().count("-np 2 --oversubscribe") == 2
+    assert (stubs / "liggghts.argv").read_text().splitlines() == [
+        "-in in.biaxial2d_prepare -log log.liggghts",
+        "-in in.biaxial2d -log log.loading.liggghts",
+    ]
     result = runner.invoke(app, ["run", str(spec), "--out", str(out), "--liggghts", "nope"])
     assert result.exit_code == 2 and "--liggghts: 'nope' is not an executable" in result.output
 

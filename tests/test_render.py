@@ -154,22 +154,27 @@ def _thermo(screen: Path) -> tuple[list[str], np.ndarray]:
 
 @pytest.mark.liggghts
 def test_tiny_biaxial_runs_by_hand(tmp_path: Path) -> None:
-    """The rendered deck runs with plain `liggghts -in` in its directory, without cgscale."""
+    """The rendered decks run with plain `liggghts -in` in their directory, without cgscale:
+    the preparation (it writes prepared.restart there), then the loading."""
     need_liggghts()
     (run,) = render_campaign(load_campaign(TINY), tmp_path)
     start = time.monotonic()
     with (run.run_dir / "screen.txt").open("w") as screen:
-        proc = subprocess.run(
-            ["stdbuf", "-oL", "liggghts", "-in", "in.biaxial2d", "-log", "log.liggghts"],
-            cwd=run.run_dir,
-            stdout=screen,
-            stderr=subprocess.STDOUT,
-            stdin=subprocess.DEVNULL,
-            timeout=120,
-        )
+        for deck, log in (("in.biaxial2d_prepare", "log.liggghts"), ("in.biaxial2d", "log.2")):
+            proc = subprocess.run(
+                ["stdbuf", "-oL", "liggghts", "-in", deck, "-log", log],
+                cwd=run.run_dir,
+                stdout=screen,
+                stderr=subprocess.STDOUT,
+                stdin=subprocess.DEVNULL,
+                timeout=120,
+            )
+            if proc.returncode != 0:
+                break
     wall = time.monotonic() - start
-    text = (run.run_dir / "screen.txt").read_text()
+    text = (run.run_dir / "screen.txt").read_text(errors="replace")
     assert proc.returncode == 0, text[-2000:]
+    assert (run.run_dir / "prepared.restart").is_file()
     assert "ERROR" not in text
     assert wall < 60
     assert "CGSCALE consolidation_done" in text and "CGSCALE loading_done" in text

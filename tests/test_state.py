@@ -213,8 +213,11 @@ def test_a_lower_preparation_friction_makes_denser_samples(tmp_path: Path) -> No
             run_dir = tmp_path / name / "runs" / run_id
             events = {m.event for m in iter_markers(run_dir / "log.liggghts")}
             assert ("friction_restored" in events) == bool(prep)
-            deck = (run_dir / "in.biaxial2d").read_text()
+            deck = (run_dir / "in.biaxial2d_prepare").read_text()  # the preparation's deck
             assert ("variable mu_prep         index 0.1\n" in deck) == bool(prep)
+            # the loading starts at the test's friction, whatever the preparation's
+            loading = (run_dir / "in.biaxial2d").read_text()
+            assert "variable mu_start        index 0.5\n" in loading
     assert (porosity["low"] < porosity["base"] - 0.01).all(), porosity
 
 

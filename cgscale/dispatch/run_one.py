@@ -16,8 +16,8 @@ checksum holds); its end state is linked into the run directory as ``state`` and
 (the loading) starts from it. ``screen.txt``, ``stderr.txt`` and ``log.liggghts`` then hold
 the preparation's output followed by the loading's, and the record says which state it used
 (``prepared``: key, reused or made). A failed preparation fails the run with its reason
-(prefixed ``preparation:``), its output copied into the run directory; the timeout applies
-to each of the two processes.
+(``prepared.status`` is ``failed`` in ``FAILED.json``), its output copied into the run
+directory; the timeout applies to each of the two processes.
 
 Outputs in the run directory: ``screen.txt`` (stdout, line-buffered with ``stdbuf -oL`` so an
 MPI abort cannot swallow it), ``stderr.txt``, ``log.liggghts``, then exactly one record,
@@ -486,7 +486,6 @@ def _prepare(
                 if (staging / name).is_file():
                     shutil.copyfile(staging / name, run_dir / name)
             shutil.rmtree(staging, ignore_errors=True)
-            problems = [f"preparation: {problems[0]}", *problems[1:]]
             common = {
                 "attempt": attempt,
                 "exit_code": ex.returncode,
