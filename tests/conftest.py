@@ -25,12 +25,14 @@ from collections.abc import Callable, Iterator
 from pathlib import Path
 
 import pytest
+import yaml
 
-from . import slurm_env
+from tests import slurm_env
 
 ROOT = Path(__file__).resolve().parents[1]
 CAMPAIGNS = ROOT / "campaigns"
 BAD_CAMPAIGNS = Path(__file__).resolve().parent / "bad_campaigns"
+TINY = ROOT / "tests" / "campaigns" / "tiny.yaml"
 PYTHON = os.path.abspath(sys.executable)
 
 #: Fixtures that run LIGGGHTS: every test whose fixture closure holds one is a liggghts test.
@@ -41,7 +43,8 @@ LIGGGHTS_FIXTURES = frozenset(
 SLURM_FIXTURES = frozenset({"slurm_up", "slurm"})
 #: Modules whose module-scoped fixtures are dear (a report built on a real campaign, the
 #: adaptive campaign, a wheel): all their tests go to one xdist worker, so that the fixture is
-#: built once.
+#: built once. Here and in :data:`SLOW_MODULES` a module is named by its file name, whichever
+#: folder of tests/ it is in (the names are unique; a second file of such a name is an error).
 MODULE_GROUPS = frozenset(
     {
         "test_adaptive.py",
@@ -64,6 +67,10 @@ def pytest_collection_modifyitems(config: pytest.Config, items: list[pytest.Item
     """Markers from the fixtures, xdist groups, and the order: Slurm, then LIGGGHTS (the slow
     ones first), then the other slow tests, the quick ones last, so that the workers finish
     together (the order within each file is kept)."""
+    for name in MODULE_GROUPS | SLOW_MODULES:
+        paths = sorted({str(item.path) for item in items if item.path.name == name})
+        if len(paths) > 1:
+            raise pytest.UsageError(f"tests/conftest.py names {name}, which is {paths}")
     for item in items:
         names = set(getattr(item, "fixturenames", ()))
         if names & SLURM_FIXTURES and item.get_closest_marker("slurm") is None:
@@ -130,6 +137,28 @@ def shared_dir(factory: pytest.TempPathFactory, name: str, build: Callable[[Path
             made = build(root)
             built.write_text(str(made.relative_to(root)), encoding="utf-8")
         return root / built.read_text(encoding="utf-8")
+
+
+def tiny_raw(**changes: object) -> dict:
+    """tests/campaigns/tiny.yaml as a mapping, with top-level keys or ``section.key`` entries
+    changed (a value of None removes the key)."""
+    raw = yaml.safe_load(TINY.read_text())
+    for dotted, value in changes.items():
+        node = raw
+        *parents, last = dotted.split(".")
+        for part in parents:
+            node = node.setdefault(part, {})
+        if value is None:
+            node.pop(last, None)
+        else:
+            node[last] = value
+    return raw
+
+
+def write_yaml(path: Path, raw: dict) -> Path:
+    """``raw`` written to ``path`` as YAML (keys in their order); the path."""
+    path.write_text(yaml.safe_dump(raw, sort_keys=False))
+    return path
 
 
 def run_and_report_tables(campaign: Path, out: Path) -> Path:

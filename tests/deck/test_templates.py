@@ -1,0 +1,370 @@
+"""Templates as self-describing plugins (cgscale.deck.templates): expressions, discovery,
+schema, extends, a user's own template run with the real LIGGGHTS, and a core that names no
+template. The physics of each built-in template is tested under tests/templates/<name>/."""
+
+from __future__ import annotations
+
+import json
+import shutil
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+import pytest
+import yaml
+from typer.testing import CliRunner
+
+from cgscale.cli import app
+from cgscale.deck import templates as templates_module
+from cgscale.deck.expressions import ExpressionError, evaluate, format_message, names_in
+from cgscale.deck.render import render_campaign
+from cgscale.deck.templates import load_template, resolve_template
+from cgscale.errors import SpecError, TemplateError
+from cgscale.spec.load import load_campaign, parse_campaign
+from cgscale.stats import read_curve
+from tests.conftest import ROOT, need_liggghts, tiny_raw, write_yaml
+
+BUILTIN = ROOT / "templates"
+
+
+# ---------------------------------------------------------------- expressions
+
+
+def test_expressions_compute_and_refuse() -> None:
+    scope = {"a": 2.0, "s": {"r": {"min": 0.5, "mean": None}}, "w": [0.0, 0.5]}
+    assert evaluate("2 * s.r.min + a ** 2", scope) == 5.0
+    assert evaluate("s.r.mean or 3", scope) == 3
+    assert evaluate("1 if s.r.mean is None else 2", scope) == 1
+    assert evaluate("w[1] <= a and not a < 1", scope) is True
+    assert evaluate("sqrt(pi) * 0 + rayleigh_time(0.02, 2650, 1e8, 0.3)", scope) > 0
+    assert evaluate("ceil_steps(3.0000000000001)", {}) == 3
+    assert names_in("2 * s.r.min + sqrt(a)") == {"s.r.min", "a"}
+    for bad, why in (
+        ("a.__class__", "not allowed"),
+        ("[x for x in w]", "not allowed"),
+        ("max(a, key=a)", "keyword"),
+        ("b + 1", "'b' is not defined"),
+        ("s.r.max", "not defined"),
+        ("a / 0", "division"),
+        ("lambda: 1", "not allowed"),
+        ("1 +", "not a valid expression"),
+    ):
+        with pytest.raises(ExpressionError, match=why):
+            evaluate(bad, scope)
+    assert format_message("{a / 4:.2f} m and {w[1]:g}", scope) == "0.50 m and 0.5"
+
+
+# ---------------------------------------------------------------- discovery and listing
+
+
+def test_templates_json_lists_the_builtins() -> None:
+    result = CliRunner().invoke(app, ["templates", "--json"])
+    assert result.exit_code == 0, result.output
+    found = {t["name"]: t for t in json.loads(result.stdout)["templates"]}
+    assert {"biaxial2d", "biaxial2d_periodic"} <= set(found)
+    for name in ("biaxial2d", "biaxial2d_periodic"):
+        assert found[name]["source"] == "builtin" and found[name]["error"] is None
+        assert "average_contact_force" in found[name]["measures"]
+        assert "deviator_stress" in found[name]["measures"]
+
+
+def test_templates_show_prints_keys_parameters_and_measures() -> None:
+    result = CliRunner().invoke(app, ["templates", "show", "biaxial2d", "--json"])
+    assert result.exit_code == 0, result.output
+    info = json.loads(result.stdout)
+    keys = {k["key"]: k for k in info["keys"]}
+    assert keys["material.contact"]["accepts"].startswith("one of hertz, hooke")
+    assert "required" in keys["sample.width"]["accepts"]
+    params = {p["name"]: p for p in info["parameters"]}
+    assert params["normal_stiffness"]["when"] == "material.contact == 'hooke'"
+    assert params["timestep"]["quantity"] == "time_step"
+    assert info["measures"]["deviator_stress"]["level"] == "system"
+    text = CliRunner().invoke(app, ["templates", "show", "biaxial2d_periodic"])
+    assert text.exit_code == 0 and "volumetric_strain" in text.stdout
+    missing = CliRunner().invoke(app, ["templates", "show", "biaxial3d"])
+    assert missing.exit_code == 2 and "did you mean 'biaxial2d'" in missing.stderr
+
+
+def test_template_path_variable_comes_before_the_builtins(tmp_path: Path, monkeypatch) -> None:
+    shutil.copytree(BUILTIN / "biaxial2d", tmp_path / "mine" / "biaxial2d")
+    shutil.copytree(BUILTIN / "biaxial2d", tmp_path / "mine" / "drum")
+    monkeypatch.setenv("CGSCALE_TEMPLATE_PATH", str(tmp_path / "mine"))
+    found = {f.name: f for f in templates_module.available()}
+    assert found["biaxial2d"].source == "env"
+    shadowed = [p.resolve() for p in found["biaxial2d"].shadowed]
+    assert shadowed == [(BUILTIN / "biaxial2d").resolve()]
+    assert found["drum"].path == tmp_path / "mine" / "drum"
+    assert resolve_template("drum").source == "env"
+    spec = parse_campaign(yaml.safe_dump(tiny_raw(template="drum")), tmp_path / "c.yaml")
+    assert spec.template == "drum"
+
+
+def test_an_edit_of_the_template_changes_the_run_ids(tmp_path: Path) -> None:
+    folder = tmp_path / "mine"
+    shutil.copytree(BUILTIN / "biaxial2d", folder)
+    campaign = write_yaml(tmp_path / "c.yaml", tiny_raw(template="./mine"))
+    from cgscale.expand import expand
+
+    spec = load_campaign(campaign)
+    first = [p.run_id for p in expand(spec)]
+    deck = folder / "in.biaxial2d.j2"
+    deck.write_text(deck.read_text() + "# an edit\n")
+    assert [p.run_id for p in expand(spec)] != first
+    assert expand(spec)[0].statepoint["template"] == "mine"
+
+
+# ---------------------------------------------------------------- bad templates, bad keys
+
+
+@pytest.mark.parametrize(
+    ("edit", "needle"),
+    [
+        (lambda t: t.update(bogus=1), "unknown sections ['bogus']"),
+        (lambda t: t["parameters"]["width"].pop("level"), "parameters.width: level must be"),
+        (lambda t: t["parameters"]["width"].update({"from": "sample.width +"}), "not a valid"),
+        (lambda t: t["keys"]["sample"]["keys"]["width"].pop("unit"), "give a unit"),
+        (lambda t: t["measures"]["deviator_stress"].pop("gradient"), "give exactly one of"),
+        (lambda t: t["keys"].update(analysis={"keys": {"x": {"unit": "m"}}}), "cgscale owns"),
+        (lambda t: t.update(deck="nothing"), "deck: must name the deck"),
+        (lambda t: t["parameters"]["width"].update(quantity="lenght"), "did you mean 'length'"),
+    ],
+)
+def test_a_malformed_template_is_one_line_exit_2(tmp_path: Path, edit, needle: str) -> None:
+    folder = tmp_path / "broken"
+    shutil.copytree(BUILTIN / "biaxial2d", folder)
+    raw = yaml.safe_load((folder / "template.yaml").read_text())
+    edit(raw)
+    (folder / "template.yaml").write_text(yaml.safe_dump(raw, sort_keys=False))
+    campaign = write_yaml(tmp_path / "c.yaml", tiny_raw(template="./broken"))
+    result = CliRunner().invoke(app, ["expand", str(campaign)])
+    assert result.exit_code == 2, result.output
+    line = result.stderr.strip()
+    assert len(line.splitlines()) == 1 and needle in line, line
+    assert f"{campaign}:2: template:" in line
+
+
+@pytest.mark.parametrize(
+    ("changes", "key", "needle"),
+    [
+        ({"material.contact": "linear"}, "material.contact", "expected 'hertz' or 'hooke'"),
+        ({"material.contact": "hooke"}, "material.normal_stiffness", "for contact hooke"),
+        ({"material.youngs_modulus": None}, "material.youngs_modulus", "for contact hertz"),
+        ({"material.normal_stiffness": "1e6 N/m"}, "material.normal_stiffness", "only contact"),
+        (
+            {"material.normal_stiffness": "1e6 Pa", "material.contact": "hooke"},
+            "material.normal_stiffness",
+            "dimension",
+        ),
+    ],
+)
+def test_template_keys_give_the_one_line_error(
+    tmp_path: Path, changes: dict, key: str, needle: str
+) -> None:
+    campaign = write_yaml(tmp_path / "c.yaml", tiny_raw(**changes))
+    with pytest.raises(SpecError) as info:
+        load_campaign(campaign)
+    assert info.value.key == key, str(info.value)
+    assert needle in str(info.value)
+    assert str(info.value).startswith(f"{campaign}:")
+
+
+def test_undeclared_key_in_a_deck_fails_at_render(tmp_path: Path) -> None:
+    folder = tmp_path / "mine"
+    shutil.copytree(BUILTIN / "biaxial2d", folder)
+    deck = folder / "in.biaxial2d.j2"
+    deck.write_text(deck.read_text() + "# {{ keys.material.colour }}\n")
+    campaign = write_yaml(tmp_path / "c.yaml", tiny_raw(template="./mine"))
+    result = CliRunner().invoke(app, ["render", str(campaign), "--out", str(tmp_path / "out")])
+    assert result.exit_code == 1
+    assert "colour" in result.stderr and len(result.stderr.strip().splitlines()) == 1
+
+
+def test_extends_merges_and_removes(tmp_path: Path) -> None:
+    periodic = load_template("biaxial2d_periodic")
+    walled = load_template("biaxial2d")
+    assert set(walled.declarations) - set(periodic.declarations) == {
+        "box_margin",
+        "plate_overhang",
+        "wall_friction",
+        "loading_gain",
+        "unreachable_factor",
+    }
+    assert periodic.keys.keys() == walled.keys.keys()
+    assert periodic.measures.keys() == walled.measures.keys()
+    assert periodic.functions.keys() == walled.functions.keys()
+    assert periodic.content_hash != walled.content_hash
+    a, b = tmp_path / "a", tmp_path / "b"
+    shutil.copytree(BUILTIN / "biaxial2d", a)
+    shutil.copytree(BUILTIN / "biaxial2d", b)
+    for me, other in ((a, "../b"), (b, "../a")):
+        raw = yaml.safe_load((me / "template.yaml").read_text())
+        raw["extends"] = other
+        (me / "template.yaml").write_text(yaml.safe_dump(raw, sort_keys=False))
+    with pytest.raises(TemplateError, match="cycle"):
+        templates_module.load_template_dir(a)
+
+
+# ---------------------------------------------------------------- a user's own template, for real
+
+
+@pytest.mark.liggghts
+def test_a_copied_renamed_edited_template_runs_by_relative_path(tmp_path: Path) -> None:
+    """The researcher's case: biaxial2d copied out of the package, renamed, given a key and
+    a measure of its own, run by a campaign that names it by a path relative to itself."""
+    need_liggghts()
+    folder = tmp_path / "studies" / "my_templates" / "squeeze"
+    shutil.copytree(BUILTIN / "biaxial2d", folder)
+    (folder / "in.squeeze.j2").write_text(
+        (folder / "in.biaxial2d.j2").read_text().replace("biaxial2d", "squeeze")
+    )
+    (folder / "in.biaxial2d.j2").unlink()
+    raw = yaml.safe_load((folder / "template.yaml").read_text())
+    raw["deck"] = "in.squeeze"
+    # a key of its own (the platens' friction, under a new section), and a measure
+    raw["keys"]["platens"] = {"keys": {"friction": {"unit": "1", "ge": 0, "default": 0.1}}}
+    raw["parameters"]["wall_friction"]["from"] = "platens.friction"
+    raw["measures"]["axial_stress_at_end"] = {
+        "quantity": "stress",
+        "level": "system",
+        "unit": "Pa",
+        "value": {"x": "strain", "at": 0.005, "series": {"thermo": "s_top"}},
+    }
+    (folder / "template.yaml").write_text(yaml.safe_dump(raw, sort_keys=False))
+    campaign = tmp_path / "studies" / "campaign.yaml"
+    write_yaml(
+        campaign,
+        tiny_raw(
+            campaign="mine",
+            template="./my_templates/squeeze",
+            scale_factors=[1, 2],
+            seeds=2,
+            **{"platens.friction": 0.2, "loading.max_axial_strain": 0.006},
+        ),
+    )
+    result = CliRunner().invoke(app, ["run", str(campaign), "--out", str(tmp_path / "out")])
+    assert result.exit_code == 0, result.output
+    root = tmp_path / "out" / "mine"
+    runs = sorted((root / "runs").iterdir())
+    assert len(runs) == 4
+    record = json.loads((runs[0] / "statepoint.json").read_text())
+    assert record["statepoint"]["template"] == "squeeze"
+    assert record["template_source"] == "path"
+    assert record["statepoint"]["parameters"]["wall_friction"] == 0.2
+    assert "0.2" in (runs[0] / "in.squeeze").read_text().split("mu_wall")[1].split("\n")[0]
+    summary = json.loads((root / "results" / "summary.json").read_text())
+    assert "axial_stress_at_end" in summary["measures"]
+    samples = pd.read_csv(root / "results" / "measures" / "axial_stress_at_end" / "samples.csv")
+    assert len(samples) == 4
+    for row in samples.itertuples():
+        curve = read_curve(root / "runs" / row.run_id)
+        curve = curve.dropna(subset=["s_top"]).sort_values("strain")
+        assert row.gradient_Pa == pytest.approx(np.interp(0.005, curve.strain, curve.s_top))
+    table = pd.read_csv(root / "results" / "measures" / "axial_stress_at_end" / "table3.csv")
+    assert set(table["lambda_F"]) == {1.0}  # system level in coarse_grain: kept
+
+
+# ---------------------------------------------------------------- the core and the README
+
+
+def test_the_core_names_no_template() -> None:
+    """No module of cgscale/ names a template or one of its parameters: deck knowledge lives
+    in the template folders."""
+    needles = ("biaxial2d", "s_left", "fn_mean", "confining_stress")
+    offenders = [
+        f"{path.relative_to(ROOT)}: {needle}"
+        for path in sorted((ROOT / "cgscale").rglob("*.py"))
+        for needle in needles
+        if needle in path.read_text(encoding="utf-8")
+    ]
+    assert offenders == []
+
+
+def _readme_template() -> str:
+    text = (ROOT / "README.md").read_text(encoding="utf-8")
+    section = text[text.index("## Writing a template") :]
+    return section[
+        section.index("```yaml\n") + 8 : section.index("\n```", section.index("```yaml"))
+    ]
+
+
+def test_the_readme_template_example_is_a_valid_template(tmp_path: Path) -> None:
+    """The worked example of the README loads, validates campaigns and plans runs."""
+    folder = tmp_path / "drum"
+    folder.mkdir()
+    (folder / "template.yaml").write_text(_readme_template())
+    (folder / "in.drum.j2").write_text(
+        "variable R index {{ p.drum_radius }}\nrun {{ steps.run }}\n"
+        'print "CGSCALE drum_done step=$(step)"\n'
+    )
+    template = templates_module.load_template_dir(folder)
+    assert list(template.measures) == ["mean_torque"]
+    assert template.conditions == {"kn": "material.contact == 'hooke'"}
+    campaign = {
+        "campaign": "drum",
+        "template": "./drum",
+        "mode": "coarse_grain",
+        "rule": "exact",
+        "scale_factors": [1, 2],
+        "seeds": 1,
+        "drum": {"radius": "0.5 m", "fill": 0.3},
+        "particles": {"radius": "5 mm"},
+        "material": {"density": "2500 kg/m^3", "youngs_modulus": "10 MPa"},
+    }
+    path = write_yaml(tmp_path / "drum.yaml", campaign)
+    from cgscale.expand import expand
+
+    plans = expand(load_campaign(path))
+    assert [p.factor for p in plans] == [1.0, 2.0]
+    assert plans[1].parameters["radius"] == 2 * plans[0].parameters["radius"]
+    assert plans[1].parameters["drum_radius"] == 0.5  # system level kept
+    assert "kn" not in plans[0].parameters
+    assert plans[0].planned_steps == plans[0].steps["run"] > 0
+    campaign["drum"]["fill"] = 0.8
+    with pytest.raises(SpecError, match="leaves no room to tumble"):
+        load_campaign(write_yaml(tmp_path / "full.yaml", campaign))
+    campaign["drum"]["fill"] = 0.3
+    campaign["material"]["contact"] = "hooke"
+    with pytest.raises(SpecError, match="required for contact hooke"):
+        load_campaign(write_yaml(tmp_path / "hooke.yaml", campaign))
+    rendered = render_campaign(load_campaign(path), tmp_path / "out")
+    assert (rendered[0].run_dir / "in.drum").read_text().startswith("variable R index 0.5\n")
+
+
+@pytest.mark.parametrize(
+    ("section", "entry", "text", "needle"),
+    [
+        ("parameters", "width", "sample.widht", "did you mean 'sample.width'"),
+        ("parameters", "width", "samples.width", "not a campaign key"),
+        ("steps", "thermo", "ceil_steps(thermo_intervall / timestep)", "thermo_interval"),
+        ("run", "timestep", "time_step", "did you mean 'timestep'"),
+    ],
+)
+def test_a_misspelt_name_in_an_expression_fails_when_loaded(
+    tmp_path: Path, section: str, entry: str, text: str, needle: str
+) -> None:
+    folder = tmp_path / "typo"
+    shutil.copytree(BUILTIN / "biaxial2d", folder)
+    raw = yaml.safe_load((folder / "template.yaml").read_text())
+    if section == "parameters":
+        raw["parameters"][entry]["from"] = text
+    else:
+        raw[section][entry] = text
+    (folder / "template.yaml").write_text(yaml.safe_dump(raw, sort_keys=False))
+    with pytest.raises(TemplateError) as info:
+        templates_module.load_template_dir(folder)
+    assert needle in str(info.value) and f"{section}.{entry}" in str(info.value)
+
+
+def test_a_templates_readme_changes_no_run_id(tmp_path: Path) -> None:
+    """The folder's README.md is documentation: editing it keeps the content hash (and so
+    every run id); any other file changes it."""
+    folder = tmp_path / "mine"
+    shutil.copytree(BUILTIN / "biaxial2d", folder)
+    assert (folder / "README.md").is_file()
+    before = templates_module.content_hash(folder)
+    (folder / "README.md").write_text("# edited\n")
+    assert templates_module.content_hash(folder) == before
+    (folder / "README.md").unlink()
+    assert templates_module.content_hash(folder) == before
+    (folder / "_setup.j2").write_text((folder / "_setup.j2").read_text() + "# an edit\n")
+    assert templates_module.content_hash(folder) != before

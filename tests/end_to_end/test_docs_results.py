@@ -1,0 +1,100 @@
+"""Every table of docs/results/ that a study script writes is what the script writes today.
+
+Each study script is run on a copy of the committed results (its inputs: samples, curves,
+the paper's transcribed Table 3) and its Markdown and CSV outputs must equal the committed
+files byte for byte: the committed numbers are recomputable from committed files alone. A
+``summary.json`` is an input (the report's settings) whose h_max entries a script rewrites:
+they are blanked in the copy and must come back as committed.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import shutil
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+from tests.conftest import ROOT
+
+RESULTS = ROOT / "docs" / "results"
+
+#: (script under docs/results, its arguments (RESULTS stands for the copy), the files it writes)
+SCRIPTS = [
+    (
+        "paper/hmax.py",
+        [],
+        ["paper/hmax.md", "paper/bias.csv", "paper/hmax.csv", "paper/summary.json"],
+    ),
+    (
+        "refit.py",
+        [],
+        [
+            f"{folder}/{name}"
+            for folder in (
+                "rules",
+                "rules/hooke",
+                "causes/hooke",
+                "causes/periodic",
+                "causes/size",
+                "paper/rate_check/slow",
+            )
+            for name in ("hmax.csv", "hmax.md", "summary.json")
+        ],
+    ),
+    ("paper/windows.py", [], ["paper/windows.md", "paper/windows.csv"]),
+    ("paper/wave.py", [], ["paper/wave.md", "paper/wave.csv"]),
+    (
+        "paper/compare.py",
+        ["RESULTS/paper", "--out", "RESULTS/paper"],
+        ["paper/comparison.md", "paper/comparison.csv"],
+    ),
+    (
+        "causes/analyze.py",
+        [],
+        ["causes/causes.md", "causes/causes.csv", "causes/hmax.csv", "causes/effects.csv"],
+    ),
+    (
+        "paper/rate_check/rate_check.py",
+        [],
+        [
+            "paper/rate_check/rate_check.md",
+            "paper/rate_check/rate_check.csv",
+            "paper/rate_check/slow_bias.csv",
+            "paper/rate_check/fast_slow_ratio.csv",
+        ],
+    ),
+]
+
+
+@pytest.mark.parametrize(("script", "args", "outputs"), SCRIPTS, ids=[s[0] for s in SCRIPTS])
+def test_study_script_reproduces_its_committed_tables(
+    script: str, args: list[str], outputs: list[str], tmp_path: Path
+) -> None:
+    copy = tmp_path / "results"
+    shutil.copytree(RESULTS, copy, ignore=shutil.ignore_patterns("*.png", "*.svg"))
+    for output in outputs:
+        if output.endswith("summary.json"):
+            # an input too (the report's settings): only its h_max entries are rewritten, so
+            # they are blanked here and must come back
+            record = json.loads((copy / output).read_text(encoding="utf-8"))
+            record["h_max"] = []
+            (copy / output).write_text(json.dumps(record), encoding="utf-8")
+        else:
+            (copy / output).unlink()
+    argv = [a.replace("RESULTS", str(copy)) for a in args]
+    done = subprocess.run(
+        [sys.executable, str(copy / script), *argv],
+        cwd=ROOT,
+        env={**os.environ, "PYTHONPATH": str(ROOT)},  # this checkout's cgscale
+        capture_output=True,
+        text=True,
+        timeout=600,
+        check=False,
+    )
+    assert done.returncode == 0, done.stderr[-2000:]
+    for output in outputs:
+        assert (copy / output).read_bytes() == (RESULTS / output).read_bytes(), output
