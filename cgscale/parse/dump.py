@@ -15,12 +15,14 @@ A frame is a run of ``ITEM:`` sections::
 Frames are yielded one at a time and memory does not grow with the number of frames: the
 file is read a chunk of a few MB at a time (``.gz`` files are decompressed on the fly). The
 numbers of a run of consecutive frames with the same columns (a few MB of them) are handed
-in one piece to pandas' C parser and the table is cut into the frames: one parser call per
-run rather than per frame keeps the reader near 100 MB/s on frames of a few hundred lines
-too. A run in which anything is unusual (a line that is not plain numbers, a NaN, a frame
-whose lines are not followed right away by the next ``ITEM:`` line) is parsed again frame by
-frame by the exact rules below, which are what decide every warning, error and line number:
-the result is the same as reading the file one line and one frame at a time.
+in one piece to pandas' C parser (split at single spaces, as LAMMPS writes them, its quicker
+way; at any whitespace if that does not give a table of numbers) and the table is cut into
+the frames: one parser call per run rather than per frame keeps the reader at about 140 MB
+per CPU second on frames of a few hundred lines too (``bench/bench_parse.py``). A run in
+which anything is unusual (a line that is not plain numbers, a NaN, a frame whose lines are
+not followed right away by the next ``ITEM:`` line) is parsed again frame by frame by the
+exact rules below, which are what decide every warning, error and line number: the result
+is the same as reading the file one line and one frame at a time.
 
 Failure modes and what they give:
 
@@ -132,6 +134,8 @@ class _Chunks:
         self.pos = 0  # the unread rest of the file starts at buf[pos]
         self.lineno = 0  # lines consumed so far
         self.eof = False  # the end of the file was read (for a .gz: its checksums verified)
+        # the bytes of a frame's box and table header lines -> (box, column names)
+        self._seen: dict[bytes, tuple[_Box, list[str]]] = {}
 
     def more(self) -> bool:
         """Append the next chunk to the unread rest; False at the end of the file."""
@@ -184,17 +188,26 @@ class _Chunks:
     def header(self, pattern: re.Pattern[bytes]) -> tuple[int, int, _Box, list[str]] | None:
         """The ``ITEM:`` lines of the next frame as :func:`_read_header` gives them, if they
         are in the buffer in the plain form of ``pattern`` (see :func:`_header_pattern`);
-        else ``None`` and nothing is consumed."""
+        else ``None`` and nothing is consumed. The column names are shared by the frames
+        with the same header lines: not to be changed."""
         m = pattern.match(self.buf, self.pos)
         if m is None:
             return None
-        try:
-            box = tuple(tuple(float(v) for v in _text(m[k]).split()) for k in (3, 4, 5))
-        except ValueError:
-            return None  # for _read_header to report
-        columns = m[6].decode("utf-8", errors="replace").split()
-        if not columns:
-            return None
+        # the box bounds and the columns, as the last frames had them (a fixed box, mostly)
+        key = self.buf[m.start(3) : m.end(6)]
+        seen = self._seen.get(key)
+        if seen is None:
+            try:
+                box = tuple(tuple(float(v) for v in _text(m[k]).split()) for k in (3, 4, 5))
+            except ValueError:
+                return None  # for _read_header to report
+            columns = m[6].decode("utf-8", errors="replace").split()
+            if not columns:
+                return None
+            if len(self._seen) >= 1000:  # a moving box: no point in remembering
+                self._seen.clear()
+            seen = self._seen[key] = (box, columns)
+        box, columns = seen
         self.pos = m.end()
         self.lineno += 9
         return int(m[1]), int(m[2]), box, columns
@@ -324,7 +337,15 @@ _READ_CSV = {
     "dtype": np.float64,
     "engine": "c",
     "skip_blank_lines": False,
+    "low_memory": False,  # a few MB at a time already: no second split and concatenation
 }
+#: The quicker way of the same parser that _parse_joined tries first: fields split at each
+#: space (LAMMPS writes one after every field, the last one too: an empty last field). A run
+#: of spaces or a leading space makes an empty field, a tab stays in its field (which then
+#: fails), and a row that begins with more fields than the first fails; an empty field is
+#: NaN, which is the only NaN where no token can be one of pandas' NA words (all of which
+#: hold an "n" or an "N"): a run it does not give a table of numbers for is read the other way.
+_READ_SPACES = {**_READ_CSV, "sep": " "}
 
 
 def _parse_block(
@@ -573,11 +594,11 @@ def _parse_run(
         if table is None or not p.count or (has_nan is not None and has_nan[offset:end].any()):
             frame = _parse_block(path, p.first, _split_lines(p.data), columns.names)
         else:
-            # copies: a frame kept does not keep the run's table alive (its values are laid
-            # out column by column, as read_csv does), and setting the name of its columns
-            # does not name those of the other frames
+            # a copy: a frame kept does not keep the run's table alive (its values are laid
+            # out column by column, as read_csv does); a view of the columns: setting their
+            # name does not name those of the other frames
             values = np.array(table[offset:end], order="F")
-            frame = pd.DataFrame(values, columns=columns.index.copy(), copy=False)
+            frame = pd.DataFrame(values, columns=columns.index.view(), copy=False)
         offset = end
         yield DumpFrame(p.timestep, _finish(frame, p.box, table_item))
 
@@ -599,6 +620,9 @@ def _parse_joined(
     joined = b"".join([p.data for p in run])
     if b'"' in joined or b"\r" in joined or b"\0" in joined:
         return None, None
+    values = _read_spaces(joined, total, n_columns)
+    if values is not None:
+        return values, None
     try:
         table = pd.read_csv(io.BytesIO(joined), **_READ_CSV)
     except Exception:  # whatever the parser objects to, _parse_block decides frame by frame
@@ -608,6 +632,25 @@ def _parse_joined(
     values = table.to_numpy(dtype=np.float64, copy=False)
     nan = np.isnan(values)
     return values, (nan.any(axis=1) if nan.any() else None)
+
+
+def _read_spaces(joined: bytes, total: int, n_columns: int) -> np.ndarray | None:
+    """``joined`` read by ``_READ_SPACES`` as a ``(total, n_columns)`` array without a NaN,
+    or ``None``. Where it gives one, each line had its ``n_columns`` numbers one space apart
+    (and maybe a space after the last one): the fields of ``_READ_CSV``, and the same values
+    (the same converter)."""
+    if b"n" in joined or b"N" in joined:
+        return None  # nan, inf, a NA word: an empty field could not be told from them
+    try:
+        table = pd.read_csv(io.BytesIO(joined), **_READ_SPACES)
+    except Exception:  # a tab, a word, a long row: the other way decides
+        return None
+    values = table.to_numpy(dtype=np.float64, copy=False)
+    if values.shape == (total, n_columns + 1) and np.isnan(values[:, -1]).all():
+        values = values[:, :-1]  # the empty field after the last space
+    if values.shape != (total, n_columns) or np.isnan(values.min()):
+        return None
+    return values
 
 
 def _split_lines(data: bytes | memoryview) -> list[bytes]:

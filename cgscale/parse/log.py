@@ -19,13 +19,15 @@ Failure modes seen with LIGGGHTS 3.8 that shape the rules here:
 from __future__ import annotations
 
 import gzip
+import io
+import re
 import warnings
 import zlib
 from array import array
-from collections.abc import Iterator
+from collections.abc import Iterator, Sequence
 from dataclasses import dataclass
 from pathlib import Path
-from typing import TextIO
+from typing import BinaryIO, TextIO
 
 import numpy as np
 import pandas as pd
@@ -51,6 +53,10 @@ class Marker:
     text: str = ""
 
 
+# Rows start:end of a table given by its columns (``columns[j]`` is column j, a 1-D array).
+_Part = tuple[Sequence[np.ndarray], int, int]
+
+
 class _Block:
     """The rows of one thermo block, in order: tables of rows parsed together (``parts``),
     then rows parsed one by one (``data``)."""
@@ -59,7 +65,7 @@ class _Block:
 
     def __init__(self, columns: tuple[str, ...]) -> None:
         self.columns = columns
-        self.parts: list[np.ndarray] = []
+        self.parts: list[_Part] = []
         self.data = array("d")
         self.n_rows = 0
 
@@ -67,18 +73,19 @@ class _Block:
         self.data.extend(values)
         self.n_rows += 1
 
-    def add_table(self, table: np.ndarray) -> None:
+    def add_table(self, columns: Sequence[np.ndarray], start: int, end: int) -> None:
+        """Rows ``start:end`` of the table of these columns (which the block keeps)."""
         self._flush()
-        self.parts.append(table)
-        self.n_rows += len(table)
+        self.parts.append((columns, start, end))
+        self.n_rows += end - start
 
     def _flush(self) -> None:
         if self.data:
-            values = np.frombuffer(self.data, dtype=np.float64)
-            self.parts.append(values.reshape(-1, len(self.columns)))
+            values = np.frombuffer(self.data, dtype=np.float64).reshape(-1, len(self.columns))
+            self.parts.append((values.T, 0, len(values)))
             self.data = array("d")
 
-    def take_parts(self) -> list[np.ndarray]:
+    def take_parts(self) -> list[_Part]:
         """The rows, handed over (the block keeps none)."""
         self._flush()
         parts, self.parts = self.parts, []
@@ -202,26 +209,154 @@ def _row_problem(tokens: list[str], n_columns: int, complete: bool) -> str:
 # (float() takes ASCII digits, signs, ".", inf/nan, and non-ASCII decimal digits) nor ERROR.
 _PLAIN_START = frozenset(map(chr, range(128))) - frozenset("0123456789+-.iInNE")
 _DIGITS = frozenset("0123456789")
-# characters per read: the memory of the scan beyond the result
-_CHUNK_CHARS = 1 << 20
+# bytes per read: the memory of the scan beyond the result
+_CHUNK_BYTES = 1 << 22
+
+# The byte patterns by which :meth:`_Scan.fast` skips, without looking at them one by one in
+# Python, the lines whose meaning their first byte (after spaces and tabs) already gives:
+# - outside a block, a line is plain text (the next header candidate, nothing more) unless it
+#   starts with what may start a number or ERROR, or with other whitespace or a non-ASCII
+#   byte (what str.strip would remove, or a non-ASCII digit): those are looked at in Python;
+# - inside a block, a line that starts with an ASCII digit is taken for a row (the parser
+#   checks it, and the exact rules decide if it objects); the others are looked at in Python.
+_MAYBE_NUMBER = rb"0-9+\-.iInNE\x0b\x0c\x1c-\x1f\x80-\xff"
+_MAYBE_AT = re.compile(rb"[ \t]*+[" + _MAYBE_NUMBER + rb"]")
+_NEXT_MAYBE = re.compile(rb"\n[ \t]*+[" + _MAYBE_NUMBER + rb"]")
+_ROW_AT = re.compile(rb"[ \t]*+[0-9]")
+_NEXT_NOT_ROW = re.compile(rb"\n[ \t]*+[^0-9 \t]")
+
+# What rows may hold for pandas' C reader to take them: on these bytes it splits fields where
+# str.split does and, for a field it reads as a number other than NaN, gives what float()
+# gives (pandas >= 3.1 converts with fast_float, correctly rounded; before, "round_trip"
+# asks for Python's own conversion). Rows with a NaN are read again by float() (``-nan``,
+# ``NA``); any other byte (``1_000``, ``True``, a quote, a word) leaves the chunk to the
+# exact rules.
+_NUMBER_BYTES = b"0123456789 \t\n.+-eE"
+_NAN_INF_BYTES = b"nNaAiIfF"
+_PANDAS_VERSION = tuple(map(int, re.findall(r"\d+", pd.__version__)[:2]))
+_READ_CSV: dict[str, object] = {
+    "header": None,
+    "dtype": np.float64,
+    "engine": "c",
+    "skip_blank_lines": False,
+    "low_memory": False,  # a chunk at a time already: no second split and concatenation
+    **({} if _PANDAS_VERSION >= (3, 1) else {"float_precision": "round_trip"}),
+}
+# Fields split at runs of spaces, the quicker of pandas' two ways, tried first: a field with a
+# tab in it, or a row with more fields than the first one, fails and the rows are read the
+# other way (at any whitespace). Only an empty field is NaN here (the space LIGGGHTS writes
+# after the last value gives an empty last field; "nan" fails), so that a row with a NaN is
+# always read the other way.
+_READ_SPACES = {
+    **_READ_CSV,
+    "sep": " ",
+    "skipinitialspace": True,
+    "keep_default_na": False,
+    "na_values": [""],
+}
+_READ_WHITESPACE = {**_READ_CSV, "sep": r"\s+"}
 
 
-def _parse_rows(rows: list[str], n_columns: int) -> np.ndarray | None:
-    """``rows`` (non-blank lines) as an ``(n, n_columns)`` array if every one is a complete
-    thermo row of that width, else ``None``.
-
-    numpy's C reader splits on the whitespace of ``str.split`` and converts each field with
-    ``PyOS_string_to_double``, which is what ``float()`` does for an ASCII field without
-    underscores; anything else (non-ASCII digits, ``1_000``, a text line, a wrong width)
-    fails here and is left to the exact rules of :meth:`_Scan.feed`.
-    """
+def _read_table(data: bytes, n_rows: int, n_columns: int) -> list[np.ndarray] | None:
+    """The numbers of ``data`` by pandas' C reader as ``n_columns`` columns of ``n_rows``
+    values (NaN where pandas sees one; pandas' own arrays, not to be changed), or ``None``
+    if its fields do not make that table."""
     try:
-        values = np.loadtxt(rows, dtype=np.float64, comments=None, ndmin=2)
+        table = pd.read_csv(io.BytesIO(data), **_READ_SPACES)
     except ValueError:
+        table = None
+    if table is not None and table.shape[0] == n_rows:
+        columns = _columns(table)
+        if len(columns) == n_columns + 1 and np.isnan(columns[-1]).all():
+            columns.pop()  # the empty field after a trailing space
+        if len(columns) == n_columns:
+            if not (n_rows and _has_nan(columns)):
+                return columns
+            if np.isnan(np.column_stack(columns)).all(axis=1).any():
+                return None  # a blank line, which is no row either way
+    try:
+        table = pd.read_csv(io.BytesIO(data), **_READ_WHITESPACE)
+    except ValueError:  # a word, a wrong width: the exact rules say what is wrong
         return None
-    if values.shape != (len(rows), n_columns):
+    return _columns(table) if table.shape == (n_rows, n_columns) else None
+
+
+def _columns(table: pd.DataFrame) -> list[np.ndarray]:
+    """The columns of ``table`` as they are (no copy: pandas keeps each one apart)."""
+    return [column.to_numpy(dtype=np.float64, copy=False) for _, column in table.items()]
+
+
+def _has_nan(columns: list[np.ndarray]) -> bool:
+    return any(np.isnan(column.min()) for column in columns)
+
+
+def _parse_rows(data: bytes, n_rows: int, n_columns: int) -> list[np.ndarray] | None:
+    """``data`` (``n_rows`` lines, each with its line end) as ``n_columns`` float64 columns
+    of ``n_rows`` values if every line is a complete thermo row of that width, else ``None``.
+
+    ``data`` is made of the bytes of :func:`_clean`, on which the values of pandas' C reader
+    are those of ``float()`` on each field; rows with a NaN are converted again by ``float()``.
+    """
+    columns = _read_table(data, n_rows, n_columns)
+    if columns is None:
         return None
-    return values
+    if n_rows and _has_nan(columns):
+        # a NaN is "nan", "-nan" (whose sign float() keeps), "NA", a missing field ...
+        values = np.column_stack(columns)
+        ends = np.flatnonzero(np.frombuffer(data, dtype=np.uint8) == 0x0A)
+        for k in np.flatnonzero(np.isnan(values).any(axis=1)):
+            start = int(ends[k - 1]) + 1 if k else 0
+            exact = _floats(data[start : int(ends[k])].decode("ascii").split())
+            if exact is None or len(exact) != n_columns:
+                return None
+            values[k] = exact
+        columns = list(values.T)
+    return columns
+
+
+def _clean(data: bytes) -> bool:
+    """Whether ``data`` holds only the bytes of numbers (``_NUMBER_BYTES``, ``nan``, ``inf``)."""
+    rest = data.translate(None, _NUMBER_BYTES)
+    return not rest or not rest.translate(None, _NAN_INF_BYTES)
+
+
+def _row_bytes(raw: bytes, line: str) -> bytes | None:
+    """A row line for :func:`_parse_rows`: as it is, or its fields one space apart if it
+    holds other whitespace (which pandas would not split at); ``None`` if its fields are
+    not made of the bytes of numbers (see :func:`_clean`)."""
+    if _clean(raw):
+        return raw
+    fields = (" ".join(line.split()) + " \n").encode("utf-8")
+    return fields if _clean(fields) else None
+
+
+class _Rows:
+    """Row lines of one width, gathered for one :func:`_parse_rows` call."""
+
+    __slots__ = ("count", "pieces")
+
+    def __init__(self) -> None:
+        self.pieces: list[bytes] = []
+        self.count = 0
+
+    def add(self, piece: bytes, count: int) -> None:
+        self.pieces.append(piece)
+        self.count += count
+
+
+def _last_text(buf: bytes, lo: int, hi: int) -> str | None:
+    """The last non-blank line of ``buf[lo:hi]`` (whole lines), stripped, or ``None``."""
+    end = hi - 1  # the line end of the last line
+    while end >= lo:
+        k = buf.rfind(b"\n", lo, end)
+        start = lo if k < 0 else k + 1
+        raw = buf[start:end]
+        if raw.strip():
+            text = raw.decode("utf-8", errors="replace").strip()
+            if text:
+                return text
+        end = start - 1
+    return None
 
 
 class _Scan:
@@ -294,109 +429,156 @@ class _Scan:
         # else: a text line inside a run (a WARNING, for instance): skipped
         return True
 
-    def fast(self, lines: list[str]) -> bool:
-        """Complete lines (without their line ends) the way :meth:`feed` would take them,
-        or, if one of them is not plain (``ERROR``, a malformed row), nothing at all: False,
-        and the state is unchanged for :meth:`feed` to take the same lines one by one.
+    def fast(self, buf: bytes, *, optimistic: bool = True) -> int | None:
+        """Complete lines (``buf`` ends with a line end; no carriage returns) the way
+        :meth:`feed` would take them: their number; or, if one of them is not plain
+        (``ERROR``, a malformed row), nothing at all: ``None``, and the state is unchanged
+        for :meth:`feed` to take the same lines one by one.
 
-        Lines are classified by their first character; a line inside a block that starts
-        with a digit is taken for a row and all the rows are converted at the end by one
-        call of :func:`_parse_rows` per table width, which also checks them.
+        The lines whose first byte decides what they are (see ``_MAYBE_AT``) are passed
+        over by regular expressions and the rows are converted at the end by one call of
+        :func:`_parse_rows` per table width, which also checks them. ``optimistic`` takes
+        the lines of a block up to its ``Loop time of`` line for rows in one go if they are
+        made of the bytes of numbers (see :func:`_clean`); if the parser then objects (an
+        empty line, a line of dashes), the lines are taken again without that shortcut.
         """
         if self.pending is not None:
-            return False
+            return None
         block = self.block
         header_line = self.header_line
         new_blocks: list[_Block] = []
-        rows_by_width: dict[int, list[str]] = {}
-        # (block, width, first, end): block's rows are rows_by_width[width][first:end]
+        rows_by_width: dict[int, _Rows] = {}
+        # (block, width, first, end): block's rows are the rows first:end of that width
         segments: list[tuple[_Block, int, int, int]] = []
         n_columns = 0
-        rows: list[str] = []
+        rows = _Rows()
         first = 0
         if block is not None:
             n_columns = len(block.columns)
-            rows = rows_by_width.setdefault(n_columns, [])
+            rows = rows_by_width.setdefault(n_columns, _Rows())
         plain, digits = _PLAIN_START, _DIGITS
-        it = iter(lines)
-        while True:
+        n = len(buf)
+        n_lines = 0
+        p = 0  # the start of the next line
+        while p < n:
             if block is not None:
                 # inside a block, up to its "Loop time of" line
-                append = rows.append
-                for raw in it:
-                    line = raw.lstrip()
-                    c = line[:1]
-                    if c in digits:
-                        append(line)
-                        continue
-                    if not c:
-                        continue
-                    if c == "L" and line.startswith("Loop time of"):
-                        break
-                    if c == "E" and line.startswith("ERROR"):
-                        return False
+                if _ROW_AT.match(buf, p):
+                    if optimistic:
+                        # the lines up to the block's end, rows if made of numbers; a chunk
+                        # inside a big block is all rows, which one look at it tells
+                        whole = p == 0 and _clean(buf)
+                        k = -1 if whole else buf.find(b"\nLoop time of", p)
+                        q = n if k < 0 else k + 1
+                        piece = buf[p:q]
+                        # (a whole chunk that is not all numbers needs no second look)
+                        if whole or (not (p == 0 and k < 0) and _clean(piece)):
+                            count = piece.count(b"\n")
+                            rows.add(piece, count)
+                            n_lines += count
+                            p = q
+                            continue
+                    m = _NEXT_NOT_ROW.search(buf, p)
+                    q = n if m is None else m.start() + 1
+                    piece = buf[p:q]
+                    if not _clean(piece):
+                        return None  # a line that starts with a digit and is not a row
+                    count = piece.count(b"\n")
+                    rows.add(piece, count)
+                    n_lines += count
+                    p = q
+                    continue
+                e = buf.index(b"\n", p) + 1
+                raw = buf[p:e]
+                line = raw.decode("utf-8", errors="replace").strip()
+                p = e
+                n_lines += 1
+                c = line[:1]
+                if not c:
+                    continue
+                if c in digits:
+                    piece = _row_bytes(raw, line)
+                    if piece is None:
+                        return None
+                    rows.add(piece, 1)
+                elif line.startswith("Loop time of"):
+                    segments.append((block, n_columns, first, rows.count))
+                    block = None
+                    header_line = None
+                elif line.startswith("ERROR"):
+                    return None
+                else:
                     tokens = line.split()
                     values = _floats(tokens)
                     if values is not None and len(values) == n_columns:
-                        append(line)
+                        piece = _row_bytes(raw, line)
+                        if piece is None:
+                            return None
+                        rows.add(piece, 1)
                     elif _looks_like_row(tokens, n_columns):
-                        return False
-                else:
-                    break  # the block goes on in the next chunk
-                segments.append((block, n_columns, first, len(rows)))
-                block = None
-                header_line = None
-            # outside a block, up to the first row of the next one
-            for raw in it:
-                line = raw.lstrip()
-                c = line[:1]
-                if c in plain:
-                    header_line = line
-                    continue
-                if not c:
-                    continue
-                if c in "iInN" and line[:3].lower() not in ("inf", "nan"):
-                    header_line = line
-                    continue
-                if c == "E":
-                    if line.startswith("ERROR"):
-                        return False
-                    header_line = line
-                    continue
-                # the line may start with a number: the rules of feed, in a cheaper order
-                header, columns = self._header_of(header_line)
-                header_line = line
-                if header is None:
-                    continue
-                tokens = line.split()
-                if len(tokens) == len(header) and _all_floats(line, tokens):
-                    block = _Block(columns)
-                    new_blocks.append(block)
-                    n_columns = len(header)
-                    rows = rows_by_width.setdefault(n_columns, [])
-                    first = len(rows)
-                    rows.append(line)
+                        return None
+                continue
+            # outside a block: plain text up to the next line that may start with a number
+            if not _MAYBE_AT.match(buf, p):
+                m = _NEXT_MAYBE.search(buf, p)
+                q = n if m is None else m.start() + 1
+                text = _last_text(buf, p, q)
+                if text is not None:
+                    header_line = text
+                n_lines += buf.count(b"\n", p, q)
+                p = q
+                if p == n:
                     break
-                if header[0].lower() == "step" and _is_number(tokens[0]):
-                    return False
-            else:
-                break  # no block open at the end of the chunk
+            e = buf.index(b"\n", p) + 1
+            raw = buf[p:e]
+            line = raw.decode("utf-8", errors="replace").strip()
+            p = e
+            n_lines += 1
+            c = line[:1]
+            if not c:
+                continue
+            if c in plain or (c in "iInN" and line[:3].lower() not in ("inf", "nan")):
+                header_line = line
+                continue
+            if c == "E":
+                if line.startswith("ERROR"):
+                    return None
+                header_line = line
+                continue
+            # the line may start with a number: the rules of feed, in a cheaper order
+            header, columns = self._header_of(header_line)
+            header_line = line
+            if header is None:
+                continue
+            tokens = line.split()
+            if len(tokens) == len(header) and _all_floats(line, tokens):
+                block = _Block(columns)
+                new_blocks.append(block)
+                n_columns = len(header)
+                rows = rows_by_width.setdefault(n_columns, _Rows())
+                first = rows.count
+                piece = _row_bytes(raw, line)
+                if piece is None:
+                    return None
+                rows.add(piece, 1)
+            elif header[0].lower() == "step" and _is_number(tokens[0]):
+                return None
         if block is not None:
-            segments.append((block, n_columns, first, len(rows)))
-        tables: dict[int, np.ndarray] = {}
+            segments.append((block, n_columns, first, rows.count))
+        tables: dict[int, list[np.ndarray]] = {}
         for width, found in rows_by_width.items():
-            if found:
-                table = _parse_rows(found, width)
+            if found.count:
+                table = _parse_rows(b"".join(found.pieces), found.count, width)
                 if table is None:
-                    return False
+                    return self.fast(buf, optimistic=False) if optimistic else None
                 tables[width] = table
         self.blocks.extend(new_blocks)
         for owner, width, start, end in segments:
             if end > start:
-                owner.add_table(tables[width][start:end])
+                owner.add_table(tables[width], start, end)
         self.block = block
         self.header_line = header_line
-        return True
+        return n_lines
 
 
 def _scan_lines(path: str | Path) -> _Scan:
@@ -420,47 +602,86 @@ def _check_readable(path: Path, n_lines: int) -> None:
             return
 
 
+def _open_binary(path: Path) -> BinaryIO:
+    try:
+        if path.suffix == ".gz":
+            return gzip.open(path, "rb")  # type: ignore[return-value]
+        return path.open("rb")
+    except FileNotFoundError:
+        raise ParseError(path, None, "file not found") from None
+    except OSError as exc:
+        raise ParseError(path, None, f"cannot open: {exc.strerror or exc}") from exc
+
+
+def _universal(data: bytes) -> bytes:
+    """Line ends as text mode reads them (``\\r\\n`` and ``\\r`` become ``\\n``)."""
+    if b"\r" in data:
+        return data.replace(b"\r\n", b"\n").replace(b"\r", b"\n")
+    return data
+
+
 def _scan_chunks(path: str | Path) -> _Scan:
-    """The scan, reading the file a chunk at a time: the same result as :func:`_scan_lines`
-    (which it falls back to on a reading error, to fail the same way)."""
+    """The scan, reading the file a chunk of bytes at a time: the same result as
+    :func:`_scan_lines` (which it falls back to on a reading error, to fail the same way).
+
+    Lines are split at ``\\n`` after the line ends of text mode (universal newlines) are
+    applied, so they and their numbers are those of ``readline``; each chunk of whole lines
+    goes to :meth:`_Scan.fast`, or to :meth:`_Scan.feed` a line at a time if that declines.
+    """
     file = Path(path)
     gz = file.suffix == ".gz"
     scan = _Scan(path)
     lineno = 0  # lines taken so far
-    carry: list[str] = []  # the start of a line that goes on in the next chunk
-    with _open_checked(file) as fh:
+    carry: list[bytes] = []  # the start of a line that goes on in the next chunk
+
+    def take(chunk: bytes) -> bool:
+        """Whole lines; False if reading stops there (an ERROR line)."""
+        nonlocal lineno
+        taken = scan.fast(chunk)
+        if taken is None:
+            lines = chunk.decode("utf-8", errors="replace").split("\n")
+            lines.pop()  # after the last line end
+            try:
+                stopped = not all(
+                    scan.feed(k, line + "\n") for k, line in enumerate(lines, lineno + 1)
+                )
+            except ParseError:
+                if gz:
+                    _check_readable(file, scan.lineno)
+                raise
+            if stopped:  # at an ERROR line
+                if gz:
+                    _check_readable(file, scan.lineno)
+                return False
+            taken = len(lines)
+        lineno += taken
+        return True
+
+    with _open_binary(file) as fh:
         while True:
             try:
-                text = fh.read(_CHUNK_CHARS)
+                data = fh.read(_CHUNK_BYTES)
             except _READ_ERRORS:
                 break
-            if not text:
-                if carry:  # the last line has no line end
-                    scan.feed(lineno + 1, "".join(carry))
-                return scan
-            lines = text.split("\n")
-            if len(lines) == 1:
-                carry.append(text)
-                continue
-            if carry:
-                carry.append(lines[0])
-                lines[0] = "".join(carry)
-            last = lines.pop()
-            carry = [last] if last else []
-            if not scan.fast(lines):
-                try:
-                    stopped = not all(
-                        scan.feed(k, line + "\n") for k, line in enumerate(lines, lineno + 1)
-                    )
-                except ParseError:
-                    if gz:
-                        _check_readable(file, scan.lineno)
-                    raise
-                if stopped:  # at an ERROR line
-                    if gz:
-                        _check_readable(file, scan.lineno)
+            if not data:
+                rest = _universal(b"".join(carry))
+                cut = rest.rfind(b"\n") + 1
+                if cut and not take(rest[:cut]):
                     return scan
-            lineno += len(lines)
+                if rest[cut:]:  # the last line has no line end
+                    scan.feed(lineno + 1, rest[cut:].decode("utf-8", errors="replace"))
+                return scan
+            if b"\n" not in data and b"\r" not in data:
+                carry.append(data)
+                continue
+            text = b"".join([*carry, data]) if carry else data
+            # a carriage return at the end may be the first half of a \r\n
+            held = text[-1:] if text.endswith(b"\r") else b""
+            text = _universal(text[: len(text) - len(held)])
+            cut = text.rfind(b"\n") + 1
+            carry = [text[cut:], held] if cut else [text, held]
+            if cut and not take(text[:cut]):
+                return scan
     return _scan_lines(path)
 
 
@@ -505,26 +726,29 @@ def _frame(blocks: list[_Block]) -> pd.DataFrame:
     start = 0
     i = 0
     while i < len(filled):
-        # consecutive blocks with the same columns are copied together, a few rows at a time
+        # the rows of consecutive blocks with the same columns are copied together, a column
+        # at a time, adjacent rows of one table (blocks read in one chunk) in one piece
         columns = filled[i][1].columns
-        rows: slice | list[int] = [names[name] for name in columns]
-        if rows == list(range(rows[0], rows[0] + len(rows))):
-            rows = slice(rows[0], rows[0] + len(rows))
-        batch: list[np.ndarray] = []
+        rows = [names[name] for name in columns]
+        pieces: list[_Part] = []
         n_batch = 0
-        while True:
-            last = i == len(filled) or filled[i][1].columns != columns
-            if batch and (last or n_batch >= 1 << 16):
-                values = np.concatenate(batch) if len(batch) > 1 else batch[0]
-                table[rows, start : start + n_batch] = values.T
-                start += n_batch
-                batch, n_batch = [], 0
-            if last:
-                break
+        while i < len(filled) and filled[i][1].columns == columns:
             block = filled[i][1]
-            batch.extend(block.take_parts())
+            for part in block.take_parts():
+                if pieces and pieces[-1][0] is part[0] and pieces[-1][2] == part[1]:
+                    pieces[-1] = (part[0], pieces[-1][1], part[2])
+                else:
+                    pieces.append(part)
             n_batch += block.n_rows
             i += 1
+        for j, row in enumerate(rows):
+            target = table[row, start : start + n_batch]
+            if len(pieces) == 1:
+                source, first, end = pieces[0]
+                target[...] = source[j][first:end]
+            else:
+                np.concatenate([source[j][first:end] for source, first, end in pieces], out=target)
+        start += n_batch
     df = pd.DataFrame(table.T, columns=list(names), copy=False)
     df[RUN_COLUMN] = run
     df[BOUNDARY_COLUMN] = boundary

@@ -641,3 +641,59 @@ def test_memory_is_bounded_by_the_chunk(
     assert first.timestep == int(data.split(b"\n")[1])
     assert handles[0].tell() <= 3 * (1 << 16) + len(data)
     assert sum(1 for _ in frames) == 40 * len(frame_starts(a_run / "contacts.dump")) - 1
+
+
+def _table_lines_edited(text: str, edit: str) -> str:
+    """``text`` (a dump) with its table lines changed in a way the single-space reader of
+    ``_parse_joined`` (``_READ_SPACES``) must leave to the other way, or read the same."""
+    lines = text.splitlines(keepends=True)
+    table = [k for k, line in enumerate(lines) if line[:1].isdigit() and line.count(" ") > 2]
+    k = table[len(table) // 3]
+    body = lines[k].rstrip("\n")
+    # one field too many where the trailing space was (a NaN there would look like the empty
+    # field after it): an error
+    if edit == "extra_nan":
+        lines[k] = body + "nan\n"
+    elif edit == "extra_number":
+        lines[k] = body + "7\n"
+    elif edit == "double_space":
+        lines[k] = body.replace(" ", "  ", 1) + "\n"
+    elif edit == "leading_space":
+        lines[k] = " " + body + "\n"
+    elif edit == "tab":
+        lines[k] = body.replace(" ", "\t", 1) + "\n"
+    elif edit == "one_without_trailing_space":
+        lines[k] = body.rstrip() + "\n"
+    elif edit == "none_with_trailing_space":  # another writer
+        lines = [line.rstrip(" \n") + "\n" if j in table else line for j, line in enumerate(lines)]
+    else:
+        raise AssertionError(edit)
+    return "".join(lines)
+
+
+SPACING_EDITS = [
+    "extra_nan",
+    "extra_number",
+    "double_space",
+    "leading_space",
+    "tab",
+    "one_without_trailing_space",
+    "none_with_trailing_space",
+]
+
+
+@pytest.mark.parametrize("edit", SPACING_EDITS)
+def test_spacing_of_table_lines(a_run: Path, tmp_path: Path, edit: str) -> None:
+    # the frames are parsed in runs by the quicker single-space reader where it gives a table
+    # of numbers, else the other way: the frames and errors of reading a frame at a time
+    real = a_run / "contacts.dump"
+    path = _write(tmp_path / "edited.dump", _table_lines_edited(real.read_text() * 2, edit))
+    frames, error = _assert_same_outcome(path)
+    if edit.startswith("extra"):
+        assert error is not None and "7 fields, the ENTRIES header has 6" in error
+        return
+    assert error is None
+    expected = plain_frames(real, "NUMBER OF ENTRIES") * 2
+    assert len(frames) == len(expected)
+    for frame, (_, _, rows) in zip(frames, expected, strict=True):
+        np.testing.assert_array_equal(frame.data.to_numpy(), np.array(rows))

@@ -16,8 +16,7 @@ import pytest
 from cgscale.errors import CgscaleError
 from cgscale.parse import ParseError, TruncatedLineWarning, iter_markers, read_log
 from cgscale.parse import log as log_module
-
-from .conftest import falling_spheres_deck, need_liggghts
+from tests.conftest import falling_spheres_deck, need_liggghts
 
 DT = 1e-5
 # 64 spheres on a simple cubic lattice falling under gravity onto a primitive floor; two runs
@@ -320,7 +319,7 @@ def test_chunked_reading_matches_line_by_line(
 ) -> None:
     path = tmp_path / "log.liggghts"
     path.write_text(_synthetic_log(), encoding="utf-8")
-    monkeypatch.setattr(log_module, "_CHUNK_CHARS", chunk)
+    monkeypatch.setattr(log_module, "_CHUNK_BYTES", chunk)
     df = _strict_read(path)
     pd.testing.assert_frame_equal(df, _line_by_line(path), check_exact=True)
     assert list(df.columns) == ["Step", "Atoms", "ke", "zmax", "run", "boundary"]
@@ -338,7 +337,7 @@ def test_damage_far_into_the_file(
     tmp_path: Path, monkeypatch: pytest.MonkeyPatch, suffix: str
 ) -> None:
     # the fast path reads many chunks before the damage: the error still names the line
-    monkeypatch.setattr(log_module, "_CHUNK_CHARS", 1000)
+    monkeypatch.setattr(log_module, "_CHUNK_BYTES", 1000)
     lines = _synthetic_log().splitlines(keepends=True)
     i = next(k for k, line in enumerate(lines) if line.startswith("    3000 "))
     corrupt = [*lines[:i], lines[i].replace(" 204 ", " 2.0.4 "), *lines[i + 1 :]]
@@ -358,3 +357,122 @@ def test_damage_far_into_the_file(
     with pytest.warns(TruncatedLineWarning, match=rf":{i + 2}: dropped a cut-off last line"):
         df = read_log(write("cut", cut))
     assert df["Step"].iloc[-1] == 3000
+
+
+def _big_block(n_rows: int = 3000) -> list[str]:
+    """Echoed commands, then one thermo block as LIGGGHTS prints it (the step right-aligned,
+    a space after every value) with values of every kind: integers, 10 and 17 significant
+    digits, exponents down to -300, -0."""
+    rng = np.random.default_rng(7)
+    out = ["LIGGGHTS (Version LIGGGHTS-PUBLIC 3.8.0)\n", "neighbor 0.002 bin\n"]
+    out += ["include in.settings\n", "  204 settings made for density\n", "run 12000\n"]
+    out.append("    Step  Atoms  ke  fn_mean  Time  tiny \n")
+    for i in range(n_rows):
+        ke, fn = rng.normal(size=2) * 10.0 ** rng.integers(-8, 8, size=2)
+        tiny = rng.random() * 10.0 ** -int(rng.integers(20, 300))
+        values = [f"{4 * i:8d}", "     204", f"{ke:.10g}", repr(float(fn)), f"{i * 5.6e-5:.10g}"]
+        values.append("-0" if i % 97 == 0 else f"{tiny:.10g}")
+        out.append(" ".join(values) + " \n")
+    out.append(f"Loop time of 1.5 on 1 procs for {4 * n_rows} steps with 204 atoms\n\n")
+    out.append("Total wall time: 0:00:02\n")
+    return out
+
+
+def _edited(lines: list[str], edit: str) -> str:
+    """The block of :func:`_big_block` with one kind of line the fast path must hand to the
+    exact rules, or take the same way, two thirds into it."""
+    lines = list(lines)
+    k = 6 + 2 * (len(lines) - 9) // 3  # a row
+    fields = lines[k].split()
+    if edit == "warning":
+        lines.insert(k, "WARNING: Lost atoms: original 204 current 204 (../thermo.cpp:441)\n")
+    elif edit == "blank":
+        lines[k : k + 1] = ["\n", lines[k], "   \n"]
+    elif edit == "dashes":
+        lines.insert(k, "------------------------------------\n")
+    elif edit == "nan":
+        fields[2], fields[3] = "-nan", "nan"
+        lines[k] = " ".join(fields) + " \n"
+    elif edit == "tabs":
+        lines[k] = "\t".join(fields) + "\t\n"
+    elif edit == "vertical_tab":  # whitespace to str.split, not to pandas
+        lines[k] = "\v" + " ".join(fields) + " \n"
+    elif edit == "crlf":
+        return "".join(lines).replace("\n", "\r\n")
+    elif edit == "error":
+        lines.insert(k, "ERROR: Lost atoms: original 204 current 200 (../thermo.cpp:441)\n")
+    elif edit == "corrupt":
+        fields[4] = "1.2.3"
+        lines[k] = " ".join(fields) + " \n"
+    elif edit == "extra_field":
+        lines[k] = " ".join([*fields, "nan"]) + "\n"
+    elif edit == "cut":
+        return "".join(lines[:k]) + lines[k][:20]
+    elif edit != "plain":
+        raise AssertionError(edit)
+    return "".join(lines)
+
+
+def _outcome(read: object, path: Path) -> tuple[object, list[str]]:
+    """The table or the error, and the warnings, of ``read(path)``."""
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        try:
+            result: object = read(path)  # type: ignore[operator]
+        except ParseError as exc:
+            result = f"ParseError: {exc}"
+    return result, [str(w.message) for w in caught]
+
+
+def _line_by_line_outcome(path: Path) -> tuple[object, list[str]]:
+    def read(p: Path) -> pd.DataFrame:
+        scan = log_module._scan_lines(p)
+        if scan.pending is not None:
+            line, problem = scan.pending
+            warnings.warn(f"{p}:{line}: dropped a cut-off last line ({problem})", stacklevel=1)
+        return log_module._frame(scan.blocks)
+
+    return _outcome(read, path)
+
+
+BLOCK_EDITS = [
+    "plain",
+    "warning",
+    "blank",
+    "dashes",
+    "nan",
+    "tabs",
+    "vertical_tab",
+    "crlf",
+    "error",
+    "corrupt",
+    "extra_field",
+    "cut",
+]
+
+
+@pytest.mark.parametrize("chunk", [4096, 1 << 16, log_module._CHUNK_BYTES])
+@pytest.mark.parametrize("edit", BLOCK_EDITS)
+def test_big_block_matches_line_by_line(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch, edit: str, chunk: int
+) -> None:
+    # the rows of a block are handed to pandas' C reader in big pieces: what it cannot take
+    # as the exact rules would is taken by them, with the same values, errors and warnings
+    monkeypatch.setattr(log_module, "_CHUNK_BYTES", chunk)
+    path = tmp_path / "log.liggghts"
+    path.write_bytes(_edited(_big_block(), edit).encode("utf-8"))
+    got, got_warnings = _outcome(read_log, path)
+    expected, expected_warnings = _line_by_line_outcome(path)
+    assert got_warnings == expected_warnings
+    if isinstance(expected, str):
+        assert got == expected
+        assert re.search(r"log\.liggghts:\d+: thermo row", expected)
+        return
+    assert isinstance(got, pd.DataFrame) and isinstance(expected, pd.DataFrame)
+    pd.testing.assert_frame_equal(got, expected, check_exact=True)
+    values = got.drop(columns=["run", "boundary"]).to_numpy()
+    np.testing.assert_array_equal(np.signbit(values), np.signbit(expected.iloc[:, :6].to_numpy()))
+    n_rows = 1999 if edit in ("error", "cut") else 3000
+    assert len(got) == n_rows
+    if edit == "nan":
+        assert got.isna().sum().sum() == 2 and np.signbit(got["ke"]).sum() > 0
