@@ -67,10 +67,25 @@ SCRIPTS = [
             "paper/rate_check/fast_slow_ratio.csv",
         ],
     ),
+    (
+        "paper/paired.py",
+        ["RESULTS/paper/rate", "--reference", "0.001 1/s", "--criterion", "rate"],
+        ["paper/rate/paired.md", "paper/rate/paired.csv"],
+    ),
+    (
+        "paper/paired.py",
+        ["RESULTS/paper/timestep", "--reference", "0.05", "--criterion", "timestep"],
+        ["paper/timestep/paired.md", "paper/timestep/paired.csv"],
+    ),
 ]
 
 
-@pytest.mark.parametrize(("script", "args", "outputs"), SCRIPTS, ids=[s[0] for s in SCRIPTS])
+def _id(script: str, args: list[str]) -> str:
+    """The script, and the folder it is run on when it is run on several."""
+    return f"{script}:{args[0].rsplit('/', 1)[-1]}" if script == "paper/paired.py" else script
+
+
+@pytest.mark.parametrize(("script", "args", "outputs"), SCRIPTS, ids=[_id(*s[:2]) for s in SCRIPTS])
 def test_study_script_reproduces_its_committed_tables(
     script: str, args: list[str], outputs: list[str], tmp_path: Path
 ) -> None:

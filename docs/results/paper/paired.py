@@ -92,6 +92,36 @@ def compare(points: dict[str, pd.DataFrame], reference: str, column: str) -> pd.
                     "wall_s_mean": group["wall_s"].mean(),
                 }
             )
+        if value != reference and merged["h"].nunique() > 1:
+            # every pair of every h, each as its own ratio (the mean of the per-pair changes):
+            # the loading's dynamics are those of the system, not of the particles (plate
+            # speed rate H and the packing's wave speed do not scale with h), so a rate or
+            # time-step effect is one effect at every h, and the pairs of all h measure it
+            each = merged[column] / merged[f"{column}_ref"] - 1.0
+            n = len(each)
+            se = each.std(ddof=1) / math.sqrt(n)
+            t = stats.t.ppf(0.975, n - 1)
+            rows.append(
+                {
+                    "point": value,
+                    "reference": reference,
+                    "h": "all",
+                    "n_pairs": n,
+                    "same_preparation": rows[-1]["same_preparation"],
+                    "mean_gradient_N": float("nan"),
+                    "mean_gradient_ref_N": float("nan"),
+                    "change": each.mean(),
+                    "change_se": se,
+                    "change_lo": each.mean() - t * se,
+                    "change_hi": each.mean() + t * se,
+                    "window_transits_min": merged["window_transits"].min()
+                    if "window_transits" in merged
+                    else float("nan"),
+                    "steps_loading_mean": float("nan"),
+                    "steps_preparation_mean": float("nan"),
+                    "wall_s_mean": float("nan"),
+                }
+            )
     return pd.DataFrame(rows)
 
 
@@ -103,7 +133,7 @@ def verdicts(table: pd.DataFrame, criterion: str) -> list[str]:
         if criterion == "rate":
             ok = inside and abs(row["change"]) <= RATE_MAX_CHANGE
             lines.append(
-                f"- h = {row['h']:g}: {row['point']} against {row['reference']}: "
+                f"- h = {_h(row['h'])}: {row['point']} against {row['reference']}: "
                 f"{row['change']:+.2%} [{row['change_lo']:+.2%}, {row['change_hi']:+.2%}] "
                 f"({row['n_pairs']} pairs): "
                 + ("the interval includes 0" if inside else "the interval excludes 0")
@@ -114,13 +144,21 @@ def verdicts(table: pd.DataFrame, criterion: str) -> list[str]:
             ok = abs(row["change"]) <= TIMESTEP_MAX_CHANGE
             strict = max(abs(row["change_lo"]), abs(row["change_hi"])) <= TIMESTEP_MAX_CHANGE
             lines.append(
-                f"- h = {row['h']:g}: {row['point']} against {row['reference']}: "
+                f"- h = {_h(row['h'])}: {row['point']} against {row['reference']}: "
                 f"{row['change']:+.2%} [{row['change_lo']:+.2%}, {row['change_hi']:+.2%}] "
                 f"({row['n_pairs']} pairs): within 1 %: "
                 + ("met" if ok else "NOT met")
                 + (", the whole interval too" if strict else ", not the whole interval")
             )
     return lines
+
+
+def _h(value: object) -> str:
+    return str(value) if isinstance(value, str) else f"{value:g}"
+
+
+def _num(value: float, spec: str) -> str:
+    return "-" if value != value else format(value, spec)
 
 
 def main() -> None:
@@ -142,7 +180,8 @@ def main() -> None:
         "",
         "Written by `docs/results/paper/paired.py` from `points/*/samples.csv`. Change:",
         "mean(G at the point) / mean(G at the reference) - 1 over the seeds of each h, 95 %",
-        "t-interval of the paired ratio (delta method).",
+        "t-interval of the paired ratio (delta method); h = all: the mean of every pair's own",
+        "change over all h, with its t-interval (one rate or time-step effect at every h).",
         "",
         header,
         "|" + "---|" * (header.count("|") - 1),
@@ -154,10 +193,12 @@ def main() -> None:
             else f"{row['change']:+.2%} [{row['change_lo']:+.2%}, {row['change_hi']:+.2%}]"
         )
         lines.append(
-            f"| {row['point']} | {row['h']:g} | {row['n_pairs']} | "
-            f"{'yes' if row['same_preparation'] else 'NO'} | {row['mean_gradient_N']:.4g} | "
-            f"{change} | {row['window_transits_min']:.1f} | {row['steps_loading_mean']:.0f} | "
-            f"{row['steps_preparation_mean']:.0f} | {row['wall_s_mean']:.1f} |"
+            f"| {row['point']} | {_h(row['h'])} | {row['n_pairs']} | "
+            f"{'yes' if row['same_preparation'] else 'NO'} | "
+            f"{_num(row['mean_gradient_N'], '.4g')} | "
+            f"{change} | {_num(row['window_transits_min'], '.1f')} | "
+            f"{_num(row['steps_loading_mean'], '.0f')} | "
+            f"{_num(row['steps_preparation_mean'], '.0f')} | {_num(row['wall_s_mean'], '.1f')} |"
         )
     lines += ["", "## The criterion (issue 21 item 4)", "", *verdicts(table, args.criterion), ""]
     (args.folder / "paired.md").write_text("\n".join(lines))

@@ -3,7 +3,7 @@
 # numerics.timestep_fraction 0.05, 0.1, 0.2 and 0.3 of the smallest grain's Rayleigh time,
 # on the same prepared samples (preparation.timestep_fraction stays 0.1, so every point
 # restarts from one stored state per (h, seed) and the comparison is paired): h = 1 and 4,
-# 3 seeds, loaded to 0.11 % axial strain (the window [0, 0.1 %] and a tenth more).
+# 2 seeds, loaded to 0.11 % axial strain (the window [0, 0.1 %] and a tenth more).
 # Reproduce:
 #   cgscale run docs/results/paper/timestep/timestep.yaml --out runs
 #   cp -r runs/timestep/results/points docs/results/paper/timestep/   (samples.csv of each)
@@ -13,7 +13,7 @@ template: biaxial2d
 mode: coarse_grain
 rule: exact
 scale_factors: [1, 4]
-seeds: 3
+seeds: 2
 campaign_seed: 7
 sweep:
   numerics.timestep_fraction: [0.05, 0.1, 0.2, 0.3]
@@ -45,7 +45,7 @@ numerics:
 analysis:
   strain_window: [0.0, 0.001]
   series: thermo
-  sample_counts: [3]
+  sample_counts: [2]
 execution:
   workers: 2
   mpi_ranks: 1
