@@ -146,7 +146,8 @@ class PreparedSummary:
 
     cache: Path
     shared: bool
-    """``execution.prepared_cache``: other campaigns may use its states."""
+    """``execution.prepared_cache`` (or a cache directory that is a symbolic link): other
+    campaigns may use its states."""
     needed: int
     """Keys the campaign's current rendered runs need."""
     made: int
@@ -214,13 +215,15 @@ def prepared_summary(
     first = _json(rendered[0] / STATEPOINT) or {}
     shared_path = (first.get("execution") or {}).get("prepared_cache")
     cache = Path(shared_path) if shared_path else default_cache(rendered[0])
+    # a campaign's own cache linked to another's is shared as well: never clean it
+    shared = bool(shared_path) or cache.is_symlink()
     states = {key: key_state(cache, key) for key in keys}
     stale: tuple[Path, ...] = ()
-    if not shared_path:
+    if not shared:
         stale = tuple(cache / k for k in stored_keys(cache) if k not in keys)
     return PreparedSummary(
         cache=cache,
-        shared=bool(shared_path),
+        shared=shared,
         needed=len(keys),
         made=sum(v == "made" for v in states.values()),
         broken=sum(v == "broken" for v in states.values()),
