@@ -5,7 +5,7 @@
 # there is no loose layer along them: at friction 1.0 the cell holds 0.190-0.197 at its
 # loosest (measured: 0.196 at 3 x 6 m, 0.191 and 0.194 at 1.5 x 3 m, h = 1), not the 0.2 of
 # the walled samples, whose bulk (more than 2 largest diameters from the walls) is at
-# 0.193-0.197 (docs/results/paper/state.md). The cell is tested at 0.192: a target every
+# 0.193-0.197 (docs/results/paper/dynamic/state.md). The cell is tested at 0.192: a target every
 # sample can be brought to (looser ones densified), within 0.005 of the walled bulk.
 campaign: causes_periodic
 template: biaxial2d_periodic

@@ -1,13 +1,13 @@
 # What causes the coarse-graining error (docs/results/causes/): (b) the sample size.
 # The paper campaign's material, loading and state (campaigns/paper.yaml: E 2 GPa, friction
 # 1.0, 100 kPa, 0.025 1/s to 1 %, porosity 0.2 wall to wall, PID lateral walls) in a sample
-# of W 3 x H 6 m, a quarter of the paper's 6 x 12 m (docs/results/paper/, whose h = 1, 2, 4
+# of W 3 x H 6 m, a quarter of the paper's 6 x 12 m (docs/results/paper/dynamic/, whose h = 1, 2, 4
 # samples are the other size). Smaller samples cannot be held at this state: at W 2 x H 4 m
 # (h = 4: 8 mean diameters across, 140 particles) 5 of the first 10 samples at h = 4 could not
 # be densified to 0.2 (they stalled at 0.204-0.205: the loose layer along the walls is most
 # of such a sample), and a size whose samples fail selectively would bias the comparison.
 # The gradient is that of the nearly linear part, [0, 0.1 %] of axial strain, of the deck's
-# thermo series (every 0.01 %; docs/results/paper/windows.md: R^2 0.98 there, 0.71 over
+# thermo series (every 0.01 %; docs/results/paper/dynamic/windows.md: R^2 0.98 there, 0.71 over
 # [0, 0.5 %] where the sample flows plastically).
 # Seeds: 10, then added at each h (adaptive seeding) towards a 1 % half-width of the mean
 # signed error, at most 30: the budget of one session on 2 cores (the 1 % is out of reach:

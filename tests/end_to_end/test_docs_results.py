@@ -25,9 +25,14 @@ RESULTS = ROOT / "docs" / "results"
 #: (script under docs/results, its arguments (RESULTS stands for the copy), the files it writes)
 SCRIPTS = [
     (
-        "paper/hmax.py",
+        "paper/dynamic/hmax.py",
         [],
-        ["paper/hmax.md", "paper/bias.csv", "paper/hmax.csv", "paper/summary.json"],
+        [
+            "paper/dynamic/hmax.md",
+            "paper/dynamic/bias.csv",
+            "paper/dynamic/hmax.csv",
+            "paper/dynamic/summary.json",
+        ],
     ),
     (
         "refit.py",
@@ -40,17 +45,17 @@ SCRIPTS = [
                 "causes/hooke",
                 "causes/periodic",
                 "causes/size",
-                "paper/rate_check/slow",
+                "paper/dynamic/rate_check/slow",
             )
             for name in ("hmax.csv", "hmax.md", "summary.json")
         ],
     ),
-    ("paper/windows.py", [], ["paper/windows.md", "paper/windows.csv"]),
-    ("paper/wave.py", [], ["paper/wave.md", "paper/wave.csv"]),
+    ("paper/dynamic/windows.py", [], ["paper/dynamic/windows.md", "paper/dynamic/windows.csv"]),
+    ("paper/dynamic/wave.py", [], ["paper/dynamic/wave.md", "paper/dynamic/wave.csv"]),
     (
         "paper/compare.py",
-        ["RESULTS/paper", "--out", "RESULTS/paper"],
-        ["paper/comparison.md", "paper/comparison.csv"],
+        ["RESULTS/paper/dynamic", "--out", "RESULTS/paper/dynamic"],
+        ["paper/dynamic/comparison.md", "paper/dynamic/comparison.csv"],
     ),
     (
         "causes/analyze.py",
@@ -58,13 +63,13 @@ SCRIPTS = [
         ["causes/causes.md", "causes/causes.csv", "causes/hmax.csv", "causes/effects.csv"],
     ),
     (
-        "paper/rate_check/rate_check.py",
+        "paper/dynamic/rate_check/rate_check.py",
         [],
         [
-            "paper/rate_check/rate_check.md",
-            "paper/rate_check/rate_check.csv",
-            "paper/rate_check/slow_bias.csv",
-            "paper/rate_check/fast_slow_ratio.csv",
+            "paper/dynamic/rate_check/rate_check.md",
+            "paper/dynamic/rate_check/rate_check.csv",
+            "paper/dynamic/rate_check/slow_bias.csv",
+            "paper/dynamic/rate_check/fast_slow_ratio.csv",
         ],
     ),
     (
@@ -82,7 +87,8 @@ SCRIPTS = [
 
 def _id(script: str, args: list[str]) -> str:
     """The script, and the folder it is run on when it is run on several."""
-    return f"{script}:{args[0].rsplit('/', 1)[-1]}" if script == "paper/paired.py" else script
+    several = ("paper/paired.py", "paper/compare.py")
+    return f"{script}:{args[0].rsplit('/', 1)[-1]}" if script in several else script
 
 
 @pytest.mark.parametrize(("script", "args", "outputs"), SCRIPTS, ids=[_id(*s[:2]) for s in SCRIPTS])

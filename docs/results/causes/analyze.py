@@ -8,8 +8,8 @@ for the particle counts):
 - ``size/``, ``periodic/``, ``hooke/``: the ``results/`` of ``campaigns/causes_size.yaml``,
   ``causes_periodic.yaml`` and ``causes_hooke.yaml`` (W 3 x H 6 m), copied without their run
   directories;
-- ``../paper/``: the paper study (W 6 x H 12 m), its h = 1, 2 and 4 samples only, so that
-  every setting is analysed over the same scale factors;
+- ``../paper/dynamic/``: the paper study at 0.025 1/s (W 6 x H 12 m), its h = 1, 2 and 4
+  samples only, so that every setting is analysed over the same scale factors;
 
 fits every run's gradient of each measure over the same window and series (the nearly linear
 part, [0, 0.1 %] of axial strain, the deck's thermo series; cgscale's own fit,
@@ -46,7 +46,7 @@ from cgscale.stats.curve import fit_measure, number_or_dash
 from cgscale.stats.figures import _save_png_svg as save_png_svg
 
 HERE = Path(__file__).resolve().parent
-PAPER = HERE.parent / "paper"
+PAPER = HERE.parent / "paper" / "dynamic"  # the study these causes were measured beside
 SCALES = (1.0, 2.0, 4.0)
 
 WINDOW = (0.0, 0.001)

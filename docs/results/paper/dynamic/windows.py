@@ -1,6 +1,6 @@
 """The paper study's answer over every strain window its curves allow, from the curves alone.
 
-    .venv/bin/python docs/results/paper/windows.py
+    .venv/bin/python docs/results/paper/dynamic/windows.py
 
 Reads ``curves.csv.gz`` (every loading curve of the 180 runs), ``samples.csv`` and
 ``summary.json`` (this folder) and runs cgscale's window scan

@@ -6,9 +6,9 @@
 # over other windows by rate_check.py from curves.csv.gz). The consolidation criteria are the
 # campaign's: the residual kinetic energy is judged against the loading velocity, so that a
 # slower loading waits for quieter samples. Reproduce:
-#   cgscale run docs/results/paper/rate_check/rate_check.yaml --out runs
-#   cp runs/rate_check/results/{samples.csv,curves.csv.gz} docs/results/paper/rate_check/
-#   python docs/results/paper/rate_check/rate_check.py
+#   cgscale run docs/results/paper/dynamic/rate_check/rate_check.yaml --out runs
+#   cp runs/rate_check/results/{samples.csv,curves.csv.gz} docs/results/paper/dynamic/rate_check/
+#   python docs/results/paper/dynamic/rate_check/rate_check.py
 campaign: rate_check
 template: biaxial2d
 mode: coarse_grain

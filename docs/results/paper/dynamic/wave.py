@@ -1,13 +1,13 @@
 """The stress wave of the plate's start, read from the committed curves of the walled studies.
 
-    .venv/bin/python docs/results/paper/wave.py
+    .venv/bin/python docs/results/paper/dynamic/wave.py
 
 At the campaign's rate the top plate starts moving at rate x H at once. If the sample answers
 as an elastic body, a compression front runs down from the top plate, reaches the fixed
 bottom plate one transit later, reflects, and reaches the top again one round trip after
 the start, and so on. This script tests that reading on every run of the paper study
 (``curves.csv.gz``, W 6 x H 12 m) and of the small walled sample of the causes study
-(``../causes/size/``, W 3 x H 6 m), from the plates' stresses alone. Per run:
+(``../../causes/size/``, W 3 x H 6 m), from the plates' stresses alone. Per run:
 
 - the first recorded stress of each plate over sigma_c (the top's is the impact);
 - the arrival at the bottom plate: the first strain from which its stress stays more than
@@ -39,10 +39,10 @@ HERE = Path(__file__).resolve().parent
 CAMPAIGNS = campaigns_dir()  # the built-in campaigns these studies ran
 #: (label, folder of the results, its campaign file)
 STUDIES = (
-    ("paper, W 6 x H 12 m", HERE, CAMPAIGNS / "paper.yaml"),
+    ("paper, W 6 x H 12 m", HERE, HERE / "paper.yaml"),
     (
         "causes/size, W 3 x H 6 m",
-        HERE.parent / "causes" / "size",
+        HERE.parent.parent / "causes" / "size",
         CAMPAIGNS / "causes_size.yaml",
     ),
 )

@@ -1,6 +1,6 @@
 """How the paper campaign's gradient depends on the loading rate, from the committed curves.
 
-    python docs/results/paper/rate_check/rate_check.py
+    python docs/results/paper/dynamic/rate_check/rate_check.py
 
 Reads ``curves.csv.gz`` and ``samples.csv`` of ``rate_check.yaml`` (this folder) and, where
 present, of ``slow.yaml`` (``slow/``), and writes ``rate_check.md``, ``rate_check.csv`` and

@@ -1,9 +1,9 @@
 """h_max(eps) and the signed bias of the paper study, from the committed samples and curves.
 
-    .venv/bin/python docs/results/paper/hmax.py [--tolerance 0.05]
+    .venv/bin/python docs/results/paper/dynamic/hmax.py [--tolerance 0.05]
 
 Reads ``samples.csv`` and ``curves.csv.gz`` (this folder: every one of the 180 runs), the
-previous replicate's ``previous/samples.csv`` and the paper's Table 3 (``paper_table3.csv``),
+previous replicate's ``previous/samples.csv`` and the paper's Table 3 (``../paper_table3.csv``),
 and writes beside them:
 
 - ``hmax.csv``, the h_max entries of ``summary.json`` and ``fig_hmax``: every measure refitted
@@ -114,7 +114,7 @@ def main() -> None:
     fit = h_max(samples, settings, args.tolerance, "exact")
     res = residuals(samples, settings, fit).set_index("h")
 
-    paper = pd.read_csv(HERE / "paper_table3.csv")
+    paper = pd.read_csv(HERE.parent / "paper_table3.csv")
     paper = paper[paper["h"] > 1]
     x = paper["h"].to_numpy(np.float64) - 1.0
     theory = paper["theory_N_per_m"]

@@ -4,9 +4,9 @@
 # 0.0005 1/s) to 0.15 % axial strain, all else as campaigns/paper.yaml (the consolidation's
 # kinetic-energy criterion is relative to the loading velocity, so these samples start
 # quieter). Does the signed bias at h = 2 and 4 depend on the rate? Reproduce:
-#   cgscale run docs/results/paper/rate_check/slow.yaml --out runs
-#   cp -r runs/slow/results/* docs/results/paper/rate_check/slow/
-#   python docs/results/paper/rate_check/rate_check.py
+#   cgscale run docs/results/paper/dynamic/rate_check/slow.yaml --out runs
+#   cp -r runs/slow/results/* docs/results/paper/dynamic/rate_check/slow/
+#   python docs/results/paper/dynamic/rate_check/rate_check.py
 campaign: slow
 template: biaxial2d
 mode: coarse_grain
