@@ -6,6 +6,7 @@ never a part of one. Every file cgscale writes for others to read goes through h
 
 from __future__ import annotations
 
+import hashlib
 import json
 import os
 import tempfile
@@ -66,6 +67,15 @@ def read_json_object(
     if not isinstance(data, dict):
         raise error(path, f"not a {what} object{tail}")
     return data
+
+
+def sha256_file(path: Path) -> str:
+    """SHA-256 of a file's bytes (hex), read in 1 MiB chunks."""
+    digest = hashlib.sha256()
+    with Path(path).open("rb") as fh:
+        for chunk in iter(lambda: fh.read(1 << 20), b""):
+            digest.update(chunk)
+    return digest.hexdigest()
 
 
 def staging_dir(target: Path) -> Path:

@@ -36,7 +36,7 @@ from pathlib import Path
 from typing import Any
 
 from cgscale.dispatch.errors import RunDirError
-from cgscale.fileio import read_json_object
+from cgscale.fileio import read_json_object, sha256_file
 from cgscale.layout import open_locked, unlock
 
 PREPARED_DIR = "prepared"
@@ -78,14 +78,6 @@ class PrepareSpec:
     def files(self) -> tuple[str, ...]:
         """The files a preparation needs, the deck first."""
         return (self.deck, *self.inputs)
-
-
-def sha256_file(path: Path) -> str:
-    digest = hashlib.sha256()
-    with Path(path).open("rb") as fh:
-        for chunk in iter(lambda: fh.read(1 << 20), b""):
-            digest.update(chunk)
-    return digest.hexdigest()
 
 
 def preparation_key(run_dir: Path, prepare: PrepareSpec) -> str:

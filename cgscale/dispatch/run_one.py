@@ -52,7 +52,6 @@ from cgscale.dispatch.prepared import (
     preparation_key,
     publish,
     read_stored,
-    sha256_file,
     staging_dir,
 )
 from cgscale.dispatch.records import (
@@ -78,6 +77,7 @@ from cgscale.dispatch.records import (
     read_record,
     write_json_atomic,
 )
+from cgscale.fileio import sha256_file
 from cgscale.layout import locked
 
 #: The loading's own log while it runs; then joined after the preparation's into log.liggghts.
@@ -357,25 +357,18 @@ def run_one(
         if missing and not problems:
             problems.append(f"output(s) missing after a clean exit: {', '.join(missing)}")
 
-        steps = None
-        if step_col is not None and not df.empty and np.isfinite(df[step_col].iloc[-1]):
-            steps = int(df[step_col].iloc[-1])
-        common = {
-            "attempt": attempt,
-            "exit_code": ex.returncode,
-            "wall_s": round(ex.wall_s + wall_before, 3),
-            "steps": steps,
-            "n_thermo_rows": len(df),
-            "liggghts_version": screen.version,
-            "deck": spec.deck,
-            "deck_sha256": deck_sha256,
-            "mpi_ranks": mpi_ranks,
-            "started": ex.started,
-            "finished": ex.finished,
-            "host": socket.gethostname(),
-            "argv": argv,
-            **({"prepared": prepared} if prepared is not None else {}),
-        }
+        common = _record_fields(
+            attempt,
+            ex,
+            df,
+            step_col,
+            screen,
+            argv,
+            deck={"deck": spec.deck, "deck_sha256": deck_sha256, "mpi_ranks": mpi_ranks},
+            wall_s=ex.wall_s + wall_before,
+        )
+        if prepared is not None:
+            common["prepared"] = prepared
         if not problems:
             record = {"run_id": spec.run_id, "status": "done", **common}
             write_json_atomic(run_dir / DONE, record)
@@ -478,34 +471,21 @@ def _prepare(
         problems, screen, df, step_col = _assess(prep_spec, ex, timeout)
         if not (staging / prepare.state).is_file() and not problems:
             problems.append(f"the preparation wrote no {prepare.state}")
-        steps = None
-        if step_col is not None and not df.empty and np.isfinite(df[step_col].iloc[-1]):
-            steps = int(df[step_col].iloc[-1])
+        common = _record_fields(
+            attempt, ex, df, step_col, screen, argv, deck={"deck": prepare.deck}
+        )
         if problems:
             for name in (SCREEN, LOG, STDERR):
                 if (staging / name).is_file():
                     shutil.copyfile(staging / name, run_dir / name)
             shutil.rmtree(staging, ignore_errors=True)
-            common = {
-                "attempt": attempt,
-                "exit_code": ex.returncode,
-                "wall_s": ex.wall_s,
-                "steps": steps,
-                "n_thermo_rows": len(df),
-                "liggghts_version": screen.version,
-                "deck": prepare.deck,
-                "started": ex.started,
-                "finished": ex.finished,
-                "host": socket.gethostname(),
-                "argv": argv,
-                "prepared": {**entry, "status": "failed"},
-            }
+            common["prepared"] = {**entry, "status": "failed"}
             return _failed(spec, problems, ex, common, screen)
         record = {
             "state": prepare.state,
             "deck": prepare.deck,
             "inputs": {name: sha256_file(staging / name) for name in prepare.files},
-            "steps": steps,
+            "steps": common["steps"],
             "wall_s": ex.wall_s,
             "liggghts_version": screen.version,
             "mpi_ranks": mpi_ranks,
@@ -514,6 +494,38 @@ def _prepare(
         }
         stored = publish(staging, cache, key, record)
         return stored, {**_prepared_entry(stored, reused=False), "remade": broken}
+
+
+def _record_fields(
+    attempt: int,
+    ex: _Execution,
+    df: Any,
+    step_col: str | None,
+    screen: Any,
+    argv: list[str],
+    *,
+    deck: dict[str, Any],
+    wall_s: float | None = None,
+) -> dict[str, Any]:
+    """What every record of a LIGGGHTS process says (a run's, or its failed preparation's):
+    attempt, exit code, wall time, the last thermo step, the version, ``deck`` (the deck's
+    name and what else the record says of it), when, where, how."""
+    steps = None
+    if step_col is not None and not df.empty and np.isfinite(df[step_col].iloc[-1]):
+        steps = int(df[step_col].iloc[-1])
+    return {
+        "attempt": attempt,
+        "exit_code": ex.returncode,
+        "wall_s": round(ex.wall_s if wall_s is None else wall_s, 3),
+        "steps": steps,
+        "n_thermo_rows": len(df),
+        "liggghts_version": screen.version,
+        **deck,
+        "started": ex.started,
+        "finished": ex.finished,
+        "host": socket.gethostname(),
+        "argv": argv,
+    }
 
 
 def _prepared_entry(stored: StoredState, *, reused: bool) -> dict[str, Any]:

@@ -120,6 +120,14 @@ def test_a_target_looser_than_the_material_holds_fails_the_run(tmp_path: Path) -
     # it never tested another density: no loading, no particle dump of its start
     assert not (failed.parent / "particles_start.dump").exists()
     assert not (failed.parent / "DONE.json").exists()
+    # the record says it was the preparation that failed, and after how many steps
+    record = json.loads(failed.read_text())
+    assert record["prepared"]["status"] == "failed" and not record["prepared"]["reused"]
+    assert record["deck"].endswith("_prepare") and record["steps"] > 0
+    # and no state of it is stored, staged or left for a later run to use (only its key's
+    # lock file remains)
+    left = list((tmp_path / "loose" / "prepared").iterdir())
+    assert [p.suffix for p in left] == [".lock"] and left[0].is_file(), left
 
 
 @pytest.mark.liggghts
