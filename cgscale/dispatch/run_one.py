@@ -331,6 +331,8 @@ def run_one(
         attempt = _set_aside_outputs(spec)
         prepared: dict[str, Any] | None = None
         wall_before = 0.0
+        started = _now()  # the run's start: its preparation's, if it makes one
+        made_here = False
         if spec.prepare is not None:
             made = _prepare(
                 spec, liggghts, mpi_ranks, launcher, timeout, kill_grace, cancel, attempt
@@ -338,7 +340,8 @@ def run_one(
             if isinstance(made, RunOutcome):
                 return made
             stored, prepared = made
-            wall_before = float(prepared.get("wall_s") or 0.0) if not prepared["reused"] else 0.0
+            made_here = not prepared["reused"]
+            wall_before = float(prepared.get("wall_s") or 0.0) if made_here else 0.0
             link_state(stored, run_dir, spec.prepare.state)
             shutil.copyfile(stored.directory / SCREEN, run_dir / SCREEN)
             shutil.copyfile(stored.directory / STDERR, run_dir / STDERR)
@@ -367,6 +370,8 @@ def run_one(
             deck={"deck": spec.deck, "deck_sha256": deck_sha256, "mpi_ranks": mpi_ranks},
             wall_s=ex.wall_s + wall_before,
         )
+        if made_here:
+            common["started"] = started  # wall_s counts the preparation: so does the span
         if prepared is not None:
             common["prepared"] = prepared
         if not problems:

@@ -13,6 +13,7 @@ import signal
 import subprocess
 import sys
 import time
+from datetime import datetime
 from pathlib import Path
 
 import pandas as pd
@@ -121,6 +122,12 @@ def test_a_rate_sweep_prepares_each_sample_once(rates: Path) -> None:
         a, b = _done(run_dir)["prepared"], _done(other)["prepared"]
         assert a["key"] == b["key"]
         assert sorted([a["reused"], b["reused"]]) == [False, True]  # one made it, one reused it
+        for d in (run_dir, other):  # a record's span is its wall time, a preparation made in it too
+            done = _done(d)
+            span = datetime.fromisoformat(done["finished"]) - datetime.fromisoformat(
+                done["started"]
+            )
+            assert abs(span.total_seconds() - done["wall_s"]) < 1.0, done
         # both loadings start from one stored file, whose checksum its record holds
         state_a = (run_dir / "prepared.restart").resolve()
         state_b = (other / "prepared.restart").resolve()

@@ -1,0 +1,327 @@
+"""The quasi-static paper study's own checks, its cost, and its bias against the dynamic study.
+
+    .venv/bin/python docs/results/paper/quasistatic.py
+
+Reads, in this folder: ``samples.csv``, ``curves.csv.gz``, ``table3.csv`` (the report's, of
+the study run by ``campaigns/paper.yaml``), ``timeline.csv`` (``timeline.py``: when each run
+ran and whether it made its prepared state), and ``dynamic/`` (the same files of the study
+loaded at 0.025 1/s, with its campaign ``dynamic/paper.yaml``). Writes beside this file:
+
+- ``quasistatic.md`` / ``quasistatic.csv``: per h, the criteria of issue 21 for this study:
+  the samples, the first axial stress of the loading over sigma_c (the plate's start without
+  impact), the wave transits each strain window spans, the preparation's share of the steps,
+  the loading's end against the window's; the packings' independence of every earlier
+  paper-size campaign (their packing seeds, derived from the committed campaign files); and
+  the wall time and where it went, from ``timeline.csv``;
+- ``versus_dynamic.md`` / ``versus_dynamic.csv``: per h, the mean gradient of the dynamic study
+  over this one's, and the signed bias of each (against its own h = 1 mean, theory lambda_F x
+  that mean) and their difference with a bootstrap interval
+  (:func:`cgscale.stats.bias_model.bias_difference`; the two studies' packings are distinct,
+  so no sample is shared and the resampling is independent), with the smallest difference
+  the data would detect; and the two slopes of e = a (h - 1) (``summary.json`` of each).
+"""
+
+from __future__ import annotations
+
+import json
+import math
+from datetime import datetime
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+from scipy import stats
+
+from cgscale.seeds import derived_seed
+from cgscale.spec.load import load_campaign
+from cgscale.starter import campaigns_dir
+from cgscale.stats.bias_model import bias_difference, smallest_detectable
+from cgscale.stats.columns import without_gradient_units
+from cgscale.stats.curve import number_or_dash
+
+HERE = Path(__file__).resolve().parent
+CAMPAIGN = campaigns_dir() / "paper.yaml"
+DYNAMIC = HERE / "dynamic"
+#: every earlier campaign on the paper's sample (W 6 x H 12 m), committed with its results
+EARLIER = (
+    DYNAMIC / "paper.yaml",  # and its previous replicate: the same campaign_seed and seeds
+    DYNAMIC / "rate_check" / "rate_check.yaml",
+    DYNAMIC / "rate_check" / "slow.yaml",
+    HERE / "rate" / "rate.yaml",
+    HERE / "timestep" / "timestep.yaml",
+)
+#: the criteria of issue 21
+FIRST_STRESS_TOLERANCE = 0.02
+MIN_TRANSITS = 10.0
+MAX_PREPARATION_SHARE = 0.40
+MAX_LOADING_OVER_WINDOW = 2.0
+MIN_SAMPLES = 20
+MEASURE = "average_contact_force"
+
+
+def packing_seeds(path: Path) -> set[int]:
+    spec = load_campaign(path, max_runs=None)
+    return {derived_seed(spec.campaign_seed, s, "packing") for s in spec.seeds}
+
+
+def first_loading_stress(curves: pd.DataFrame, sigma_c: float) -> pd.DataFrame:
+    """Per run: the top plate's stress at the first recorded row of the loading / sigma_c."""
+    rows = curves[curves["s_top_Pa"].notna()].sort_values(["run_id", "strain"])
+    first = rows.groupby("run_id", sort=False).first()
+    return pd.DataFrame(
+        {"first_stress_ratio": first["s_top_Pa"] / sigma_c, "first_strain": first["strain"]}
+    )
+
+
+def per_h(samples: pd.DataFrame, first: pd.DataFrame) -> pd.DataFrame:
+    runs = samples.join(first, on="run_id")
+    runs["preparation_share"] = runs["steps_preparation"] / (
+        runs["steps_preparation"] + runs["steps_loading"]
+    )
+    runs["first_stress_off"] = (runs["first_stress_ratio"] - 1.0).abs()
+    grouped = runs.groupby("h")
+    return pd.DataFrame(
+        {
+            "samples": grouped.size(),
+            "first_stress_ratio_min": grouped["first_stress_ratio"].min(),
+            "first_stress_ratio_max": grouped["first_stress_ratio"].max(),
+            "first_stress_outside": grouped["first_stress_off"].apply(
+                lambda s: int((s > FIRST_STRESS_TOLERANCE).sum())
+            ),
+            "window_transits_min": grouped["window_transits"].min(),
+            "window_transits_mean": grouped["window_transits"].mean(),
+            "steps_preparation_mean": grouped["steps_preparation"].mean(),
+            "steps_loading_mean": grouped["steps_loading"].mean(),
+            "preparation_share_mean": grouped["preparation_share"].mean(),
+            "wall_s_mean": grouped["wall_s"].mean(),
+        }
+    ).reset_index()
+
+
+def busy_seconds(starts: np.ndarray, ends: np.ndarray) -> float:
+    """The time at least one run was running (the union of the runs' intervals)."""
+    total, until = 0.0, -math.inf
+    for start, end in sorted(zip(starts, ends, strict=True)):
+        if end <= until:
+            continue
+        total += end - max(start, until)
+        until = end
+    return total
+
+
+def wall_lines(timeline: pd.DataFrame, workers: int) -> list[str]:
+    def seconds(column: str) -> np.ndarray:
+        return np.array([datetime.fromisoformat(t).timestamp() for t in timeline[column]])
+
+    # a run's wall time counts the preparation it made, its ``started`` only the loading's
+    # process: it began wall_s before it finished
+    ends = seconds("finished")
+    starts = ends - timeline["wall_s"].to_numpy(np.float64)
+    span = ends.max() - starts.min()
+    busy = busy_seconds(starts, ends)
+    total = timeline["wall_s"].sum()
+    preparation = timeline["preparation_wall_s"].sum()
+    at_one = timeline["h"] == 1
+    prep_one = timeline.loc[at_one, "preparation_wall_s"].sum()
+    wall_one = timeline.loc[at_one, "wall_s"].sum()
+
+    def minutes(s: float) -> str:
+        return f"{s / 60:.1f} min"
+
+    return [
+        f"- runs: {len(timeline)}, {int(timeline['prepared_made'].sum())} of them made their "
+        "prepared state (the others reused one)",
+        f"- first start to last finish: {minutes(span)}; time with at least one run running: "
+        f"{minutes(busy)} (they differ by the pauses between sessions, if any)",
+        f"- the runs' wall times summed: {minutes(total)}, over {workers} workers "
+        f"{minutes(total / workers)}: preparation {minutes(preparation)} "
+        f"({preparation / total:.0%}), loading and the rest {minutes(total - preparation)}",
+        f"- h = 1: {minutes(wall_one)} of it ({wall_one / total:.0%}; preparation "
+        f"{minutes(prep_one)}), every h > 1 together {minutes(total - wall_one)}",
+    ]
+
+
+def versus_dynamic(
+    quasi: pd.DataFrame, dynamic: pd.DataFrame, factors: dict[float, float]
+) -> pd.DataFrame:
+    quasi = quasi.assign(cluster="quasi-static:" + quasi["seed"].astype(str))
+    dynamic = dynamic.assign(cluster="dynamic:" + dynamic["seed"].astype(str))
+    rows = []
+    for h in sorted(quasi["h"].unique()):
+        gq = quasi.loc[np.isclose(quasi["h"], h), "gradient"]
+        gd = dynamic.loc[np.isclose(dynamic["h"], h), "gradient"]
+        ratio = gd.mean() / gq.mean()
+        parts = [
+            gd.var(ddof=1) / (len(gd) * gd.mean() ** 2),
+            gq.var(ddof=1) / (len(gq) * gq.mean() ** 2),
+        ]
+        se = ratio * math.sqrt(sum(parts))
+        dof = sum(parts) ** 2 / (parts[0] ** 2 / (len(gd) - 1) + parts[1] ** 2 / (len(gq) - 1))
+        t = float(stats.t.ppf(0.975, dof))
+        row = {
+            "h": h,
+            "n_quasi_static": len(gq),
+            "n_dynamic": len(gd),
+            "gradient_quasi_static_N": gq.mean(),
+            "gradient_dynamic_N": gd.mean(),
+            "dynamic_over_quasi_static": ratio - 1.0,
+            "ratio_lo": ratio - 1.0 - t * se,
+            "ratio_hi": ratio - 1.0 + t * se,
+        }
+        if h != 1:
+            factor = factors[h]
+            for name, frame in (("quasi_static", quasi), ("dynamic", dynamic)):
+                at_one = frame.loc[np.isclose(frame["h"], 1.0), "gradient"].mean()
+                at_h = frame.loc[np.isclose(frame["h"], h), "gradient"].mean()
+                row[f"bias_{name}"] = at_h / (factor * at_one) - 1.0
+            diff = bias_difference(dynamic, quasi, h, factor, cluster="cluster")
+            row.update(
+                {
+                    "bias_difference": diff["difference"],
+                    "bias_difference_lo": diff["difference_lo"],
+                    "bias_difference_hi": diff["difference_hi"],
+                    "bias_difference_smallest_detectable": diff["smallest_detectable"],
+                }
+            )
+        rows.append(row)
+    return pd.DataFrame(rows)
+
+
+def slope_of(folder: Path) -> dict:
+    summary = json.loads((folder / "summary.json").read_text(encoding="utf-8"))
+    return next(e for e in summary["h_max"] if e["measure"] == MEASURE and not e.get("point"))
+
+
+def pct(x: float) -> str:
+    return number_or_dash(float(x), "+.1%")
+
+
+def main() -> None:
+    spec = load_campaign(CAMPAIGN, max_runs=None)
+    sigma_c = spec.loading.confining_stress
+    window = spec.analysis.strain_window
+    samples = pd.read_csv(HERE / "samples.csv")
+    curves = pd.read_csv(HERE / "curves.csv.gz")
+    table = per_h(samples, first_loading_stress(curves, sigma_c))
+    table.to_csv(HERE / "quasistatic.csv", index=False, float_format="%.6g")
+
+    ours = {derived_seed(spec.campaign_seed, s, "packing") for s in spec.seeds}
+    shared = {
+        path.relative_to(HERE).as_posix(): len(ours & packing_seeds(path)) for path in EARLIER
+    }
+    loading_end = spec.loading.max_axial_strain
+    at_one = table[table["h"] == 1].iloc[0]
+    checks = [
+        (
+            f"at least {MIN_SAMPLES} samples per h",
+            int(table["samples"].min()) >= MIN_SAMPLES,
+            f"{int(table['samples'].min())}-{int(table['samples'].max())}",
+        ),
+        (
+            "no sample on an earlier campaign's packing",
+            not any(shared.values()),
+            ", ".join(f"{k}: {v} shared" for k, v in shared.items()),
+        ),
+        (
+            f"first axial stress within {FIRST_STRESS_TOLERANCE:.0%} of sigma_c in every run",
+            int(table["first_stress_outside"].sum()) == 0,
+            f"{table['first_stress_ratio_min'].min():.4f}-{table['first_stress_ratio_max'].max():.4f}"
+            f" sigma_c, {int(table['first_stress_outside'].sum())} outside",
+        ),
+        (
+            f"every window at least {MIN_TRANSITS:g} transits",
+            float(table["window_transits_min"].min()) >= MIN_TRANSITS,
+            f"fewest {table['window_transits_min'].min():.2f}",
+        ),
+        (
+            f"preparation at most {MAX_PREPARATION_SHARE:.0%} of an h = 1 run's steps (mean)",
+            float(at_one["preparation_share_mean"]) <= MAX_PREPARATION_SHARE,
+            f"{at_one['preparation_share_mean']:.1%}",
+        ),
+        (
+            f"the loading's end at most {MAX_LOADING_OVER_WINDOW:g} x the window's",
+            loading_end <= MAX_LOADING_OVER_WINDOW * window[1],
+            f"{loading_end:g} against {window[1]:g}",
+        ),
+    ]
+    lines = [
+        "# The quasi-static paper study: its criteria and its cost",
+        "",
+        "Written by `docs/results/paper/quasistatic.py` from `samples.csv`, `curves.csv.gz`,",
+        "`timeline.csv` and the committed campaign files (issue 21's criteria).",
+        "",
+        "| criterion | met | measured |",
+        "|---|---|---|",
+        *[f"| {name} | {'yes' if ok else 'NO'} | {value} |" for name, ok, value in checks],
+        "",
+        "| h | samples | first axial stress / sigma_c | transits per window (fewest, mean) "
+        "| preparation steps | loading steps | preparation share | wall per run [s] |",
+        "|---|---|---|---|---|---|---|---|",
+    ]
+    for _, r in table.iterrows():
+        lines.append(
+            f"| {number_or_dash(r['h'], 'g')} | {int(r['samples'])} "
+            f"| {r['first_stress_ratio_min']:.4f}-{r['first_stress_ratio_max']:.4f} "
+            f"| {r['window_transits_min']:.2f}, {r['window_transits_mean']:.2f} "
+            f"| {r['steps_preparation_mean']:.0f} | {r['steps_loading_mean']:.0f} "
+            f"| {r['preparation_share_mean']:.1%} | {r['wall_s_mean']:.1f} |"
+        )
+    timeline_path = HERE / "timeline.csv"
+    if timeline_path.is_file():
+        lines += ["", "## Wall time and where it went", ""]
+        lines += wall_lines(pd.read_csv(timeline_path), spec.execution.workers)
+    (HERE / "quasistatic.md").write_text("\n".join(lines) + "\n", encoding="utf-8")
+
+    factors = {
+        float(h): float(f)
+        for h, f in pd.read_csv(HERE / "table3.csv")
+        .query("measure == @MEASURE")[["h", "lambda_F"]]
+        .itertuples(index=False)
+    }
+    quasi = without_gradient_units(samples, "N")
+    dynamic = without_gradient_units(pd.read_csv(DYNAMIC / "samples.csv"), "N")
+    versus = versus_dynamic(quasi, dynamic, factors)
+    versus.to_csv(HERE / "versus_dynamic.csv", index=False, float_format="%.6g")
+    sq, sd = slope_of(HERE), slope_of(DYNAMIC)
+    difference = sd["slope"] - sq["slope"]
+    se = math.hypot(sd["slope_se"], sq["slope_se"])
+    lines = [
+        "# The dynamic study (0.025 1/s, window [0, 0.1 %]) against the quasi-static one",
+        "",
+        "Written by `docs/results/paper/quasistatic.py` from `samples.csv`, `table3.csv`,",
+        "`summary.json` and `dynamic/`. Distinct packings: the two studies are independent.",
+        "Ratio: mean gradient of the dynamic study over this one's, minus 1 (95 % Welch",
+        "interval). Bias: the signed error of each study's mean at h against lambda_F x its own",
+        "h = 1 mean; their difference with a bootstrap interval over both studies' samples, and",
+        "the smallest difference the data detect (5 % test, power 80 %).",
+        "",
+        "| h | dynamic / quasi-static - 1 [95 %] | bias, quasi-static | bias, dynamic "
+        "| dynamic - quasi-static [95 %] | smallest detectable |",
+        "|---|---|---|---|---|---|",
+    ]
+    for _, r in versus.iterrows():
+        get = {k: r.get(k, math.nan) for k in versus.columns}
+        lines.append(
+            f"| {number_or_dash(r['h'], 'g')} | {pct(get['dynamic_over_quasi_static'])} "
+            f"[{pct(get['ratio_lo'])}, {pct(get['ratio_hi'])}] "
+            f"| {pct(get.get('bias_quasi_static', math.nan))} "
+            f"| {pct(get.get('bias_dynamic', math.nan))} "
+            f"| {pct(get.get('bias_difference', math.nan))} "
+            f"[{pct(get.get('bias_difference_lo', math.nan))}, "
+            f"{pct(get.get('bias_difference_hi', math.nan))}] "
+            f"| {number_or_dash(get.get('bias_difference_smallest_detectable'), '.1%')} |"
+        )
+    lines += [
+        "",
+        "Slope of e = a (h - 1) (the h = 1 reference's uncertainty counted, `summary.json`):",
+        f"quasi-static {sq['slope']:+.4f} [{sq['slope_lo']:+.4f}, {sq['slope_hi']:+.4f}], "
+        f"dynamic {sd['slope']:+.4f} [{sd['slope_lo']:+.4f}, {sd['slope_hi']:+.4f}]; "
+        f"dynamic - quasi-static {difference:+.4f} "
+        f"[{difference - 1.96 * se:+.4f}, {difference + 1.96 * se:+.4f}] (normal, independent "
+        f"studies), smallest detectable {smallest_detectable(se):.4f}.",
+    ]
+    (HERE / "versus_dynamic.md").write_text("\n".join(lines) + "\n", encoding="utf-8")
+
+
+if __name__ == "__main__":
+    main()
