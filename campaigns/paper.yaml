@@ -1,8 +1,22 @@
 # The paper's study (Section 4, Tables 2 and 3), quasi-static: biaxial compression of a
-# W 6 x H 12 sample of disks at porosity 0.2, radii 0.02-0.04 (Gaussian) at h = 1, coarse
+# W 6 x H 12 m sample of disks at porosity 0.2, radii 0.02-0.04 m (Gaussian) at h = 1, coarse
 # grained by the scale factors of Table 2, 20 samples each: 9 x 20 = 180 runs (about 20,150
-# particles at h = 1; the paper counts 20,371). Header written in full below the keys'
-# first run; see docs/results/paper/README.md.
+# particles at h = 1; the paper counts 20,371 with the mean radius). Results and what they
+# answer: docs/results/paper/README.md. The same sample, material and preparation as the
+# dynamic study before it (docs/results/paper/dynamic/paper.yaml, whose header justifies
+# them: E 2 GPa, friction 1.0, 100 kPa, porosity control, PID lateral walls); what differs:
+# - the loading is quasi-static by measurement: 0.001 1/s, at which halving the rate changes
+#   the mean gradient by +0.15 % [-3.0, +3.3] on the same prepared samples
+#   (docs/results/paper/rate/); the plate accelerates over 30 bar-wave transits (the
+#   template's default `loading.ramp_transits`), so its start is no impact;
+# - the window [0, 0.2 %] spans about 12 transits of the packing's wave at h = 1
+#   (`window_transits` in samples.csv; the issue asks at least 10), and the loading ends at
+#   0.22 %, the window and a tenth;
+# - the loading's and the preparation's time steps are 0.2 of the smallest grain's Rayleigh
+#   time: on the same prepared samples the loading's gradient at 0.2 is within 1 % of the
+#   one at 0.05, pooled over h (docs/results/paper/timestep/);
+# - campaign_seed 2026: packings of their own, none shared with an earlier study
+#   (docs/results/paper/quasistatic.md checks it from the committed campaign files).
 campaign: paper
 template: biaxial2d
 mode: coarse_grain
