@@ -111,3 +111,9 @@ class TemplateError(CgscaleError, ValueError):
 
     def __str__(self) -> str:
         return f"template {self.template}: {self.problem}"
+
+
+class TemplateFileError(TemplateError):
+    """A ``template.yaml`` that does not load (a malformed entry): bad input, exit 2."""
+
+    exit_code = 2

@@ -13,7 +13,7 @@ from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
 from cgscale.deck.expressions import ExpressionError, parse
-from cgscale.errors import CgscaleError, TemplateError, UnknownNameError
+from cgscale.errors import CgscaleError, TemplateError, TemplateFileError, UnknownNameError
 from cgscale.scaling.engine import Level, ParameterDecl
 from cgscale.scaling.quantities import catalogue
 
@@ -140,7 +140,7 @@ class Reader:
         self.where = str(path / TEMPLATE_FILE)
 
     def fail(self, entry: str, problem: str) -> TemplateError:
-        return TemplateError(self.where, f"{entry}: {problem}" if entry else problem)
+        return TemplateFileError(self.where, f"{entry}: {problem}" if entry else problem)
 
     def mapping(self, value: object, entry: str) -> dict[str, Any]:
         if value is None:

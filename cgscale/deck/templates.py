@@ -51,6 +51,7 @@ from cgscale.deck.schema import (
     SectionDecl,
     check_names,
 )
+from cgscale.deck.sections import MODELS, check_phases, check_section, check_thermo
 from cgscale.errors import TemplateError, UnknownNameError
 from cgscale.fileio import FAST_LOADER
 from cgscale.scaling.engine import ParameterDecl
@@ -331,9 +332,10 @@ def _load(path: Path, digest: str, source: str) -> Template:
         for name, value in reader.mapping(raw.get("measures"), "measures").items()
     }
     phases = reader.mapping(raw.get("phases"), "phases")
-    for name, value in phases.items():
-        if isinstance(value, bool) or not isinstance(value, int | float):
-            raise reader.fail(f"phases.{name}", "the value of the phase column in this phase")
+    check_phases(reader, phases)
+    check_thermo(reader, thermo)
+    for section in MODELS:
+        check_section(reader, section, reader.mapping(raw.get(section), section))
     template = Template(
         name=path.name,
         path=path,

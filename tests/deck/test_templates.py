@@ -127,6 +127,26 @@ def test_an_edit_of_the_template_changes_the_run_ids(tmp_path: Path) -> None:
         (lambda t: t["keys"].update(analysis={"keys": {"x": {"unit": "m"}}}), "cgscale owns"),
         (lambda t: t.update(deck="nothing"), "deck: must name the deck"),
         (lambda t: t["parameters"]["width"].update(quantity="lenght"), "did you mean 'length'"),
+        # the sections read as mappings are typed too: a typo is named where it is
+        (
+            lambda t: t["state"].update(bulk_margn=2),
+            "state.bulk_margn: unknown key (did you mean 'bulk_margin'?)",
+        ),
+        (
+            lambda t: t["curve"].update(phase_colum="phase"),
+            "curve.phase_colum: unknown key (did you mean 'phase_column'?)",
+        ),
+        (
+            lambda t: t["completion"].update(markr="x"),
+            "completion.markr: unknown key (did you mean 'marker'?)",
+        ),
+        (lambda t: t["curve"]["start"].update(stepz="n"), "curve.start.stepz: unknown key"),
+        (lambda t: t["state"]["contacts"].pop("overlap"), "state.contacts.overlap: required"),
+        (lambda t: t["state"].update(walls="xlo"), "state.walls: Input should be a valid list"),
+        (lambda t: t["thermo"]["eps"].update(quantiy="strain"), "thermo.eps.quantiy: unknown"),
+        (lambda t: t["verify"].update(measur="x"), "verify.measur: unknown key"),
+        (lambda t: t["packing"]["radius"].update(maximum=1), "packing.radius.maximum: unknown"),
+        (lambda t: t["phases"].update(loading="three"), "phases.loading: the value of"),
     ],
 )
 def test_a_malformed_template_is_one_line_exit_2(tmp_path: Path, edit, needle: str) -> None:
@@ -141,6 +161,11 @@ def test_a_malformed_template_is_one_line_exit_2(tmp_path: Path, edit, needle: s
     line = result.stderr.strip()
     assert len(line.splitlines()) == 1 and needle in line, line
     assert f"{campaign}:2: template:" in line
+    shown = CliRunner().invoke(app, ["templates", "show", str(folder)])
+    assert shown.exit_code == 2, shown.output
+    line = shown.stderr.strip()
+    assert len(line.splitlines()) == 1 and needle in line, line
+    assert str(folder / "template.yaml") in line
 
 
 @pytest.mark.parametrize(

@@ -1,0 +1,171 @@
+"""Typed models of the ``template.yaml`` sections that were read as plain mappings.
+
+``curve``, ``state``, ``verify``, ``thermo``, ``completion``, ``packing`` and ``phases``
+are checked here when a template loads: an unknown key (``bulk_margn``, ``phase_colum``,
+``markr``) or a value of the wrong type is one line naming the file, the entry and what is
+valid there, with a "did you mean". The sections keep their mapping form afterwards (the
+statepoint records them as written), so validation changes no deck and no run id.
+"""
+
+from __future__ import annotations
+
+from typing import TYPE_CHECKING, Any
+
+from pydantic import BaseModel, ConfigDict, Field, StrictFloat, StrictInt, ValidationError
+
+if TYPE_CHECKING:
+    from cgscale.deck.schema import Reader
+
+#: an expression over the template's names, or a number
+Expr = str | StrictInt | StrictFloat
+
+
+class _Strict(BaseModel):
+    model_config = ConfigDict(extra="forbid", frozen=True)
+
+
+# ---------------------------------------------------------------- curve
+
+
+class CurveStart(_Strict):
+    """Where the curve starts: a marker, its step field, and the field of its length."""
+
+    marker: str
+    step: str = "step"
+    steps: str | None = None
+
+
+class CurveDump(_Strict):
+    """A local dump whose per-contact vectors give the curve's exact mean force."""
+
+    file: str
+    vector: list[str] = Field(min_length=1, max_length=3)
+    mean_norm: str
+    count: str
+
+
+class CurveSection(_Strict):
+    """How a run's ``curve.csv`` is read from its thermo rows (and a dump)."""
+
+    phase_column: str = "phase"
+    phase: str | StrictInt | StrictFloat | None = None
+    start: CurveStart | None = None
+    x: str = "strain"
+    columns: dict[str, str] = Field(min_length=1)
+    dump: CurveDump | None = None
+    derived: dict[str, Expr] = {}
+    order: list[str] = []
+
+
+# ---------------------------------------------------------------- state
+
+
+class StateContacts(_Strict):
+    """The contact dump columns the state's coordination and overlaps come from."""
+
+    file: str
+    id1: str
+    id2: str
+    overlap: str
+
+
+class StateSection(_Strict):
+    """How the tested state of a run is recorded (:mod:`cgscale.stats.state`)."""
+
+    marker: str | None = None
+    particles: str | None = None
+    cell: dict[str, str] = {}
+    walls: list[str] = []
+    bulk_margin: StrictInt | StrictFloat = Field(default=2, ge=0)
+    contacts: StateContacts | None = None
+    stresses: dict[str, str] = {}
+    values: dict[str, Expr] = {}
+    window_values: dict[str, Expr] = {}
+    steps: dict[str, Expr] = {}
+    basis: str | None = None
+
+
+# ---------------------------------------------------------------- the others
+
+
+class VerifySection(_Strict):
+    """What ``cgscale verify`` compares between an h = 1 run and its twin."""
+
+    phase: str | StrictInt | StrictFloat | None = None
+    measure: str | None = None
+
+
+class ThermoColumn(_Strict):
+    """What one thermo column holds: its quantity (scaled back to h = 1 by its factor), and
+    the ``floor`` below which ``cgscale verify`` counts two values equal (a number, or an
+    expression over the h = 1 run's parameters)."""
+
+    quantity: str | None = None
+    plane: bool = False
+    floor: Expr | None = None
+
+
+class CompletionSection(_Strict):
+    """When a run counts as complete (:class:`cgscale.dispatch.records.Completion`)."""
+
+    marker: str
+    start_marker: str | None = None
+    length_key: str | None = None
+    failure: str | None = None
+
+
+class PackingRadius(_Strict):
+    min: Expr
+    max: Expr
+    mean: Expr | None = None
+    std: Expr | None = None
+
+
+class PackingSection(_Strict):
+    """The packing generator's inputs, each a parameter name or an expression."""
+
+    width: Expr
+    height: Expr
+    porosity: Expr
+    distribution: Expr
+    radius: PackingRadius
+    growth_ratio: Expr | None = None
+
+
+MODELS: dict[str, type[BaseModel]] = {
+    "curve": CurveSection,
+    "state": StateSection,
+    "verify": VerifySection,
+    "completion": CompletionSection,
+    "packing": PackingSection,
+}
+
+
+def check_section(reader: Reader, name: str, raw: dict[str, Any]) -> None:
+    """``raw`` (the section ``name``, as merged along ``extends``) against its model."""
+    if not raw:
+        return
+    _validate(reader, name, MODELS[name], raw)
+
+
+def check_thermo(reader: Reader, raw: dict[str, dict[str, Any]]) -> None:
+    for column, decl in raw.items():
+        _validate(reader, f"thermo.{column}", ThermoColumn, decl)
+
+
+def check_phases(reader: Reader, raw: dict[str, Any]) -> None:
+    for name, value in raw.items():
+        if isinstance(value, bool) or not isinstance(value, int | float):
+            raise reader.fail(f"phases.{name}", "the value of the phase column in this phase")
+
+
+def _validate(reader: Reader, entry: str, model: type[BaseModel], raw: dict[str, Any]) -> None:
+    from cgscale.spec.load import _describe
+
+    try:
+        model.model_validate(raw)
+    except ValidationError as exc:
+        errors = sorted(exc.errors(), key=lambda e: e["type"] != "extra_forbidden")
+        loc, problem = _describe(dict(errors[0]), model)
+        where = ".".join([entry, *(str(p) for p in loc)])
+        raise reader.fail(where, problem) from None
