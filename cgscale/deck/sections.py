@@ -1,9 +1,9 @@
 """Typed models of the ``template.yaml`` sections that were read as plain mappings.
 
-``curve``, ``state``, ``verify``, ``thermo``, ``completion``, ``packing`` and ``phases``
-are checked here when a template loads: an unknown key (``bulk_margn``, ``phase_colum``,
-``markr``) or a value of the wrong type is one line naming the file, the entry and what is
-valid there, with a "did you mean". The sections keep their mapping form afterwards (the
+``curve``, ``state``, ``verify``, ``thermo``, ``completion``, ``packing``, ``run`` and
+``phases`` are checked here when a template loads: an unknown key (``bulk_margn``,
+``phase_colum``, ``markr``) or a value of the wrong type is one line naming the file, the
+entry and what is valid there, with a "did you mean". The sections keep their mapping form afterwards (the
 statepoint records them as written), so validation changes no deck and no run id.
 """
 
@@ -132,7 +132,18 @@ class PackingSection(_Strict):
     growth_ratio: Expr | None = None
 
 
+class RunSection(_Strict):
+    """What cgscale computes of each run (expressions over its parameters and steps)."""
+
+    timestep: Expr
+    inertial_number: Expr | None = None
+    """Shown by ``cgscale expand`` and checked against the quasi-static limit."""
+    planned_steps: Expr | None = None
+    """The steps a run is planned to take: the cost model's and the progress estimate's."""
+
+
 MODELS: dict[str, type[BaseModel]] = {
+    "run": RunSection,
     "curve": CurveSection,
     "state": StateSection,
     "verify": VerifySection,

@@ -147,6 +147,10 @@ def test_an_edit_of_the_template_changes_the_run_ids(tmp_path: Path) -> None:
         (lambda t: t["verify"].update(measur="x"), "verify.measur: unknown key"),
         (lambda t: t["packing"]["radius"].update(maximum=1), "packing.radius.maximum: unknown"),
         (lambda t: t["phases"].update(loading="three"), "phases.loading: the value of"),
+        (
+            lambda t: t["run"].update(planed_steps="1"),
+            "run.planed_steps: unknown key (did you mean 'planned_steps'?)",
+        ),
     ],
 )
 def test_a_malformed_template_is_one_line_exit_2(tmp_path: Path, edit, needle: str) -> None:
