@@ -3,8 +3,9 @@
 ``curve``, ``state``, ``verify``, ``thermo``, ``completion``, ``packing``, ``run`` and
 ``phases`` are checked here when a template loads: an unknown key (``bulk_margn``,
 ``phase_colum``, ``markr``) or a value of the wrong type is one line naming the file, the
-entry and what is valid there, with a "did you mean". The sections keep their mapping form afterwards (the
-statepoint records them as written), so validation changes no deck and no run id.
+entry and what is valid there, with a "did you mean". The sections keep their mapping form
+afterwards (the statepoint records them as written), so validation changes no deck and no
+run id.
 """
 
 from __future__ import annotations

@@ -42,6 +42,7 @@ from typing import Any
 
 import yaml
 
+from cgscale.deck.dimensions import check_dimensions
 from cgscale.deck.schema import (
     CORE_KEYS,
     TEMPLATE_FILE,
@@ -367,6 +368,7 @@ def _load(path: Path, digest: str, source: str) -> Template:
         chain=tuple(reversed(chain[:-1])),
     )
     check_names(template, reader)
+    check_dimensions(template, reader)
     return template
 
 

@@ -147,6 +147,26 @@ def test_an_edit_of_the_template_changes_the_run_ids(tmp_path: Path) -> None:
         (lambda t: t["verify"].update(measur="x"), "verify.measur: unknown key"),
         (lambda t: t["packing"]["radius"].update(maximum=1), "packing.radius.maximum: unknown"),
         (lambda t: t["phases"].update(loading="three"), "phases.loading: the value of"),
+        # a parameter's expression must compute what the parameter is
+        (
+            lambda t: t["parameters"]["width"].update({"from": "sample.width * material.density"}),
+            "parameters.width.from: 'sample.width * material.density' has dimension [rho] [L], "
+            "but width is declared length ([L])",
+        ),
+        (
+            lambda t: t["parameters"]["width"].update(
+                {"from": "sample.width + loading.confining_stress"}
+            ),
+            "parameters.width.from: 'sample.width + loading.confining_stress': a sum of [L] and",
+        ),
+        (
+            lambda t: t["parameters"]["width"].update({"from": "sqrt(sample.width)"}),
+            "has dimension [L]^1/2, but width is declared length",
+        ),
+        (
+            lambda t: t["parameters"]["width"].update({"from": "exp(sample.width)"}),
+            "exp() of [L] (it takes a pure number)",
+        ),
         (
             lambda t: t["run"].update(planed_steps="1"),
             "run.planed_steps: unknown key (did you mean 'planned_steps'?)",
