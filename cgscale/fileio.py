@@ -2,15 +2,71 @@
 
 A reader (or a crash at any moment, kill -9 included) sees the old file or the new one,
 never a part of one. Every file cgscale writes for others to read goes through here.
+
+Inside :func:`batched_sync` (the report, which builds a whole directory beside the old one
+and renames it into place) the files are renamed into place at once and fsynced together
+when the block ends, many at a time: one journal commit for them all, not one each.
 """
 
 from __future__ import annotations
 
+import contextlib
+import contextvars
 import json
 import os
 import tempfile
+from collections.abc import Iterator
+from concurrent.futures import ThreadPoolExecutor
 from pathlib import Path
 from typing import Any
+
+#: The files written in the current :func:`batched_sync` block, fsynced when it ends.
+_PENDING: contextvars.ContextVar[list[Path] | None] = contextvars.ContextVar(
+    "cgscale_pending_sync", default=None
+)
+#: fsyncs issued at once at the end of a :func:`batched_sync` block.
+SYNC_THREADS = 16
+
+
+def fsync_paths(paths: list[Path]) -> None:
+    """fsync every file of ``paths`` (missing ones skipped), :data:`SYNC_THREADS` at a time."""
+
+    def sync(path: Path) -> None:
+        try:
+            fd = os.open(path, os.O_RDONLY)
+        except FileNotFoundError:
+            return
+        try:
+            os.fsync(fd)
+        finally:
+            os.close(fd)
+
+    unique = list(dict.fromkeys(paths))
+    if len(unique) <= 1:
+        for path in unique:
+            sync(path)
+        return
+    with ThreadPoolExecutor(max_workers=min(SYNC_THREADS, len(unique))) as pool:
+        list(pool.map(sync, unique))
+
+
+@contextlib.contextmanager
+def batched_sync() -> Iterator[list[Path]]:
+    """Defer the fsync of every atomic write in this block (this thread) to its end, where
+    they are issued together, with those of the paths added to the list it yields; nothing
+    is fsynced if the block raises. Blocks nest (the outer one syncs)."""
+    if _PENDING.get() is not None:
+        pending = _PENDING.get()
+        assert pending is not None
+        yield pending
+        return
+    pending: list[Path] = []
+    token = _PENDING.set(pending)
+    try:
+        yield pending
+    finally:
+        _PENDING.reset(token)
+    fsync_paths(pending)
 
 
 def write_text_atomic(path: Path, text: str, *, mode: int = 0o644, sync_dir: bool = False) -> None:
@@ -26,19 +82,24 @@ def write_text_atomic(path: Path, text: str, *, mode: int = 0o644, sync_dir: boo
 
 
 def write_bytes_atomic(path: Path, data: bytes, *, mode: int = 0o644) -> None:
-    """Write ``data`` to ``path`` atomically: a temporary file beside it, fsync, rename."""
+    """Write ``data`` to ``path`` atomically: a temporary file beside it, fsync, rename
+    (in a :func:`batched_sync` block: the fsync at the end of the block)."""
     path.parent.mkdir(parents=True, exist_ok=True)
+    pending = _PENDING.get()
     fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
     try:
         with os.fdopen(fd, "wb") as handle:
             handle.write(data)
-            handle.flush()
-            os.fsync(handle.fileno())
+            if pending is None:
+                handle.flush()
+                os.fsync(handle.fileno())
         os.chmod(tmp, mode)
         os.replace(tmp, path)
     except BaseException:
         Path(tmp).unlink(missing_ok=True)
         raise
+    if pending is not None:
+        pending.append(path)
 
 
 def write_json_atomic(path: Path, data: Any, *, sync_dir: bool = True) -> None:

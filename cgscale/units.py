@@ -6,6 +6,11 @@ engine works with dimensions written over the paper's three base quantities,
 length [L], mass density [rho] and time [T] (Section 2): since
 mass = density x length^3, a pint dimensionality ``[length]^l [mass]^m [time]^t``
 is ``[L]^(l + 3m) [rho]^m [T]^t``.
+
+What pint made of a unit or a quantity string is kept between commands (a
+:class:`cgscale.memo.Memo` per pint version): importing pint and building its registry was
+half a second of every command that reads a campaign, for the same strings every time. Only
+what pint parsed is kept; a string it refuses goes to pint again (for its message).
 """
 
 from __future__ import annotations
@@ -14,10 +19,14 @@ import math
 from dataclasses import dataclass
 from fractions import Fraction
 from functools import lru_cache
-
-import pint
+from typing import TYPE_CHECKING, Any
 
 from cgscale.errors import UnitError
+
+if TYPE_CHECKING:
+    import pint
+
+    from cgscale.memo import Memo
 
 _BASES = ("[length]", "[mass]", "[time]")
 
@@ -25,7 +34,61 @@ _BASES = ("[length]", "[mass]", "[time]")
 @lru_cache(maxsize=1)
 def registry() -> pint.UnitRegistry:
     """The one pint registry of the package."""
+    import pint
+
     return pint.UnitRegistry(autoconvert_offset_to_baseunit=True)
+
+
+def _dims(dimensionality: Any) -> dict[str, float]:
+    return {str(k): float(v) for k, v in dict(dimensionality).items()}
+
+
+def _valid_dims(value: Any) -> dict[str, float] | None:
+    """A dimensionality as the memo keeps it, or None if ``value`` is not one."""
+    if not isinstance(value, dict):
+        return None
+    if not all(isinstance(k, str) and type(v) in (int, float) for k, v in value.items()):
+        return None
+    return {k: float(v) for k, v in value.items()}
+
+
+@lru_cache(maxsize=1)
+def _memo() -> Memo:
+    from cgscale.memo import Memo
+
+    return Memo("units", ("pint",))
+
+
+def _unit_dims(unit: str) -> dict[str, float]:
+    """The dimensionality pint gives the unit expression ``unit`` (memo first)."""
+    memo = _memo()
+    dims = _valid_dims(memo.get(f"unit:{unit}"))
+    if dims is None:
+        try:
+            quantity = registry().parse_expression(unit)
+        except Exception as exc:  # pint raises several unrelated types
+            raise UnitError(unit, f"not a unit pint understands ({exc})") from None
+        dims = _dims(quantity.dimensionality if hasattr(quantity, "dimensionality") else {})
+        memo.put(f"unit:{unit}", dims)
+    return dims
+
+
+def _quantity(text: str) -> tuple[float, dict[str, float]]:
+    """The value in SI base units and the dimensionality pint gives ``text`` (memo first)."""
+    memo = _memo()
+    known = memo.get(f"quantity:{text}")
+    if isinstance(known, list) and len(known) == 2 and type(known[0]) in (int, float):
+        dims = _valid_dims(known[1])
+        if dims is not None:
+            return float(known[0]), dims
+    try:
+        quantity = registry().Quantity(text.strip())
+        value, dims = float(quantity.to_base_units().magnitude), _dims(quantity.dimensionality)
+    except Exception as exc:
+        raise UnitError(text, f"unparsable quantity ({type(exc).__name__}: {exc})") from None
+    if math.isfinite(value):
+        memo.put(f"quantity:{text}", [value, dims])
+    return value, dims
 
 
 def _exponent(value: float | int | Fraction) -> Fraction:
@@ -47,12 +110,7 @@ class Dimension:
     @classmethod
     def of_unit(cls, unit: str) -> Dimension:
         """The dimension of a pint unit expression (``"N/m"``, ``"kg/m^3"``, ``"1"``)."""
-        try:
-            quantity = registry().parse_expression(unit)
-        except Exception as exc:  # pint raises several unrelated types
-            raise UnitError(unit, f"not a unit pint understands ({exc})") from None
-        dims = quantity.dimensionality if hasattr(quantity, "dimensionality") else {}
-        return cls.of_dimensionality(dict(dims), unit)
+        return cls.of_dimensionality(_unit_dims(unit), unit)
 
     @classmethod
     def of_dimensionality(cls, dims: dict[str, float], text: str = "") -> Dimension:
@@ -114,14 +172,10 @@ def parse_quantity(text: object, expected: Dimension | str, *, key: str = "") ->
         raise UnitError(
             str(text), f"expected a number or a string with a unit, got {type(text).__name__}"
         )
-    try:
-        quantity = registry().Quantity(text.strip())
-    except Exception as exc:
-        raise UnitError(text, f"unparsable quantity ({type(exc).__name__}: {exc})") from None
-    got = Dimension.of_dimensionality(dict(quantity.dimensionality), text)
+    value, dims = _quantity(text)
+    got = Dimension.of_dimensionality(dims, text)
     if got != want:
         raise UnitError(text, f"has dimension {got}, expected {want}")
-    value = float(quantity.to_base_units().magnitude)
     if not math.isfinite(value):
         raise UnitError(text, "must be finite")
     return value

@@ -138,7 +138,7 @@ def run_command(
     """Render and run every run of a campaign that is not done yet, then report."""
     from cgscale.cli.progress import CampaignDisplay
     from cgscale.dispatch.local import LocalCampaign
-    from cgscale.stats import build_report  # now: a long run must not end on newer code
+    from cgscale.stats.report import Preparation, build_report
 
     with reporting():
         at_least("--workers", workers, 1)
@@ -158,6 +158,17 @@ def run_command(
         binary = executable("--liggghts", liggghts)
         current: list[LocalCampaign] = []
         stopped: list[bool] = []
+        # the report's code loaded while the first runs go on (the code of now: a long run
+        # must not end on newer code) and each run parsed as it finishes; a rerun with
+        # nothing to run loads none of it
+        preparing: list[Preparation] = []
+
+        def on_event(event: Any) -> None:
+            if event.kind == "started" and not preparing:
+                preparing.append(Preparation())
+            elif event.kind == "done" and preparing:
+                preparing[0].run_done(event.run.run_dir)
+            display.handle(event)
 
         def runner_for(round_spec: Any) -> LocalCampaign:
             runner = LocalCampaign(
@@ -166,7 +177,7 @@ def run_command(
                 workers=workers,
                 retries=retries,
                 liggghts=binary,
-                on_event=display.handle,
+                on_event=on_event,
                 keep_going=keep_going,
             )
             current[:] = [runner]
@@ -197,6 +208,8 @@ def run_command(
             typer.echo(f"seeds: {line}")
     if received:
         raise typer.Exit(128 + received[0])
+    for preparation in preparing:
+        preparation.finish()
     if any(r.status == "done" for r in result.results):
         with reporting():
             report = build_report(result.campaign_dir)

@@ -15,12 +15,11 @@ A run directory holding a ``DONE.json`` is never written to again.
 
 from __future__ import annotations
 
+import functools
 import math
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any
-
-import jinja2
+from typing import TYPE_CHECKING, Any
 
 from cgscale import __version__
 from cgscale.deck.parameters import (
@@ -33,12 +32,16 @@ from cgscale.deck.parameters import (
 from cgscale.deck.templates import Template
 from cgscale.errors import TemplateError
 from cgscale.expand import RunPlan, expand, template_of
-from cgscale.fileio import write_text_atomic
+from cgscale.fileio import batched_sync, write_text_atomic
 from cgscale.layout import RUNS_DIR, run_path, write_index, write_statepoint
-from cgscale.packing import Packing, generate_packing, packing_summary
 from cgscale.scaling.engine import Mode
 from cgscale.scaling.rules import get_rule
 from cgscale.spec.models import CampaignSpec
+
+if TYPE_CHECKING:
+    import jinja2
+
+    from cgscale.packing import Packing
 
 #: Wall plates are split into segments no longer than this many times their depth,
 #: keeping triangle angles far from LIGGGHTS's 0.5 degree warning.
@@ -67,9 +70,18 @@ def plate(
 
 
 def environment(template: Template) -> jinja2.Environment:
-    """The one Jinja environment: strict, no autoescape, globals registered here."""
+    """The one Jinja environment of the template's folders: strict, no autoescape, globals
+    registered here. One per folder chain and process, so that each ``.j2`` file is compiled
+    once, not once per run (Jinja recompiles a file that changed on disk: it checks)."""
+    return _environment(tuple(str(f) for f in (template.path, *template.chain)))
+
+
+@functools.lru_cache(maxsize=16)
+def _environment(folders: tuple[str, ...]) -> jinja2.Environment:
+    import jinja2
+
     env = jinja2.Environment(
-        loader=jinja2.FileSystemLoader([str(f) for f in (template.path, *template.chain)]),
+        loader=jinja2.FileSystemLoader(list(folders)),
         undefined=jinja2.StrictUndefined,
         keep_trailing_newline=True,
         autoescape=False,
@@ -79,6 +91,8 @@ def environment(template: Template) -> jinja2.Environment:
 
 
 def _generate(template: Template, spec: CampaignSpec, p: dict[str, float], seed: int) -> Packing:
+    from cgscale.packing import generate_packing
+
     dims = [float(packing_value(template, spec, p, k)) for k in ("width", "height", "porosity")]
     return generate_packing(*dims, radius_distribution(template, spec, p), seed)
 
@@ -139,6 +153,8 @@ def render_context(
 
 def render_files(template: Template, context: dict[str, Any]) -> dict[str, str]:
     """Every rendered file's name and text; an unset or undeclared variable is an error."""
+    import jinja2
+
     env = environment(template)
     out: dict[str, str] = {}
     for source in sorted(template.path.glob("*.j2")):
@@ -185,6 +201,8 @@ def statepoint_record(
     inputs: list[str],
 ) -> dict[str, Any]:
     """What ``statepoint.json`` holds: the hashed identity and everything derived from it."""
+    from cgscale.packing import packing_summary
+
     return {
         "run_id": plan.run_id,
         "campaign": spec.campaign,
@@ -284,12 +302,13 @@ def render_campaign(spec: CampaignSpec, out: Path) -> list[Rendered]:
     """Render every run of the campaign under ``out/<campaign>/runs/``."""
     root = campaign_dir(out, spec)
     (root / RUNS_DIR).mkdir(parents=True, exist_ok=True)
-    rendered = [render_run(spec, plan, run_path(root, plan.run_id)) for plan in expand(spec)]
-    index = {
-        "campaign": spec.campaign,
-        "cgscale_version": __version__,
-        "spec": spec.model_dump(mode="json"),
-        "runs": [r.plan.to_json() for r in rendered],
-    }
-    write_index(root, index)
+    with batched_sync():  # every file written here fsynced at once, before any run starts
+        rendered = [render_run(spec, plan, run_path(root, plan.run_id)) for plan in expand(spec)]
+        index = {
+            "campaign": spec.campaign,
+            "cgscale_version": __version__,
+            "spec": spec.model_dump(mode="json"),
+            "runs": [r.plan.to_json() for r in rendered],
+        }
+        write_index(root, index)
     return rendered

@@ -1,4 +1,9 @@
-"""Dispatch stage: run LIGGGHTS in a run directory and record DONE.json or FAILED.json."""
+"""Dispatch stage: run LIGGGHTS in a run directory and record DONE.json or FAILED.json.
+
+Light to import (no numpy, pandas or the parsers: :mod:`cgscale.dispatch.run_one` imports its
+assessment of a finished LIGGGHTS only once one has run), so that ``cgscale status`` and a
+rerun with every run done do not pay for them.
+"""
 
 from cgscale.dispatch.errors import (
     DispatchError,

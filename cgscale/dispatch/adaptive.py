@@ -18,14 +18,13 @@ import math
 from collections.abc import Callable, Iterable
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
-import pandas as pd
-
-from cgscale.expand import seed_key
 from cgscale.fileio import read_json_object, write_text_atomic
-from cgscale.spec.models import CampaignSpec
 from cgscale.stats.errors import StatsError
+
+if TYPE_CHECKING:
+    from cgscale.spec.models import CampaignSpec
 
 SEEDS_FILE = "seeds.json"
 #: Rounds of adding seeds at the most (each round at least one more seed per open h).
@@ -69,6 +68,8 @@ def next_counts(
     max_seeds: int,
 ) -> tuple[dict[str, int], list[Decision]]:
     """The next plan from ``(rule, point, h, n samples, half-width)`` of every group."""
+    from cgscale.expand import seed_key
+
     plan = dict(counts)
     decisions: list[Decision] = []
     for rule, point, h, n, hw in rows:
@@ -106,6 +107,8 @@ def halfwidths(
     path = results / "bias.csv"
     if not path.is_file():
         return []
+    import pandas as pd
+
     frame = pd.read_csv(path)
     rows = []
     for r in frame.to_dict("records"):

@@ -29,6 +29,7 @@ the directory against two dispatchers at once.
 from __future__ import annotations
 
 import contextlib
+import math
 import os
 import shutil
 import signal
@@ -40,9 +41,6 @@ from datetime import UTC, datetime
 from pathlib import Path
 from typing import Any
 
-import numpy as np
-
-from cgscale.dispatch.assess import _assess, _signal_name
 from cgscale.dispatch.errors import DispatchError, RecordError, RunBusyError
 from cgscale.dispatch.launch import launch_argv, which
 from cgscale.dispatch.prepared import (
@@ -352,13 +350,15 @@ def run_one(
         # stopped by us, even if LIGGGHTS exited by itself first (it got the signal too)
         if ex.cancelled or (cancel is not None and cancel.is_set()):
             return _interrupted(spec, attempt, ex, prepared)
+        from cgscale.dispatch.assess import _assess  # pandas: only once LIGGGHTS has run
+
         problems, screen, df, step_col = _assess(spec, ex, timeout)
         missing = [name for name in spec.outputs if not (run_dir / name).is_file()]
         if missing and not problems:
             problems.append(f"output(s) missing after a clean exit: {', '.join(missing)}")
 
         steps = None
-        if step_col is not None and not df.empty and np.isfinite(df[step_col].iloc[-1]):
+        if step_col is not None and not df.empty and math.isfinite(df[step_col].iloc[-1]):
             steps = int(df[step_col].iloc[-1])
         common = {
             "attempt": attempt,
@@ -386,6 +386,8 @@ def run_one(
 def _failed(
     spec: RunSpec, problems: list[str], ex: _Execution, common: dict[str, Any], screen: Any
 ) -> RunOutcome:
+    from cgscale.dispatch.assess import _signal_name
+
     reason = " ".join(problems[0].split())  # one line, whatever the deck printed
     record = {
         "run_id": spec.run_id,
@@ -475,11 +477,13 @@ def _prepare(
             ),
             outputs=(prepare.state,),
         )
+        from cgscale.dispatch.assess import _assess
+
         problems, screen, df, step_col = _assess(prep_spec, ex, timeout)
         if not (staging / prepare.state).is_file() and not problems:
             problems.append(f"the preparation wrote no {prepare.state}")
         steps = None
-        if step_col is not None and not df.empty and np.isfinite(df[step_col].iloc[-1]):
+        if step_col is not None and not df.empty and math.isfinite(df[step_col].iloc[-1]):
             steps = int(df[step_col].iloc[-1])
         if problems:
             for name in (SCREEN, LOG, STDERR):

@@ -11,7 +11,7 @@ from typing import Any
 
 from cgscale.dispatch.errors import RecordError
 from cgscale.dispatch.lock import is_locked
-from cgscale.dispatch.run_one import DONE, FAILED, INTERRUPTED, LOCK, STATEPOINT
+from cgscale.dispatch.records import DONE, FAILED, INTERRUPTED, LOCK, STATEPOINT
 from cgscale.errors import PathProblem
 from cgscale.fileio import read_json_object
 

@@ -20,11 +20,11 @@ import pandas as pd
 
 from cgscale.deck.templates import resolve_template
 from cgscale.stats.bias import HMAX_COLUMNS, h_max, hmax_markdown, residuals, signed_errors
+from cgscale.stats.build import _records as json_records
 from cgscale.stats.campaign import Measure, Settings
 from cgscale.stats.columns import curve_units, without_units
 from cgscale.stats.curve import fit_measure, write_csv, write_text
 from cgscale.stats.errors import StatsError
-from cgscale.stats.report import _records as json_records
 
 CURVES = "curves.csv.gz"
 SAMPLES = "samples.csv"

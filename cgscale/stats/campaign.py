@@ -35,6 +35,7 @@ from __future__ import annotations
 
 import functools
 import math
+import threading
 from dataclasses import dataclass
 from fractions import Fraction
 from pathlib import Path
@@ -45,14 +46,7 @@ import pandas as pd
 
 from cgscale.deck.expressions import ExpressionError, evaluate
 from cgscale.errors import CgscaleError
-from cgscale.layout import (
-    CAMPAIGN_INDEX,
-    RUNS_DIR,
-    load_index_object,
-    load_record,
-    load_statepoint,
-    run_path,
-)
+from cgscale.layout import RUNS_DIR, load_record, load_statepoint, run_path
 from cgscale.scaling.rules import get_rule
 from cgscale.stats.curve import (
     MeasureSpec,
@@ -62,10 +56,10 @@ from cgscale.stats.curve import (
     read_statepoint,
     write_curve,
 )
+from cgscale.stats.entries import RunEntry, load_index  # noqa: F401 (cs.load_index)
 from cgscale.stats.errors import StatsError
 from cgscale.stats.state import STATE_COLUMNS, sample_state, write_state
 
-CAMPAIGN_FILE = CAMPAIGN_INDEX
 BOOTSTRAP_RESAMPLES = 10_000
 BOOTSTRAP_SEED = 20_240_613
 CONFIDENCE = 0.95
@@ -184,34 +178,6 @@ class Measure:
 
 
 @dataclass(frozen=True)
-class RunEntry:
-    """One planned run and what its directory says about it."""
-
-    run_id: str
-    rule: str
-    h: float
-    seed: int
-    status: str
-    """``done``, ``failed``, ``interrupted``, ``pending`` (rendered, no record), ``missing``
-    (no directory) or ``unusable`` (done, but its outputs cannot be analysed)."""
-    reason: str = ""
-    n_particles: int | None = None
-    wall_s: float | None = None
-    steps: int | None = None
-    """Steps LIGGGHTS ran (``DONE.json``), for the cost table."""
-
-    def to_json(self) -> dict[str, Any]:
-        return {
-            "run_id": self.run_id,
-            "rule": self.rule,
-            "h": self.h,
-            "seed": self.seed,
-            "status": self.status,
-            "reason": self.reason,
-        }
-
-
-@dataclass(frozen=True)
 class Settings:
     """What the analysis needs from the campaign's ``analysis`` keys (or the caller)."""
 
@@ -228,19 +194,6 @@ class Settings:
 
 def is_reference(h: float) -> bool:
     return math.isclose(h, 1.0, rel_tol=0.0, abs_tol=1e-12)
-
-
-def load_index(campaign_dir: Path) -> dict[str, Any]:
-    """``campaign.json`` of a rendered campaign directory."""
-    index = load_index_object(campaign_dir, StatsError)
-    if index is None:
-        raise StatsError(
-            campaign_dir,
-            f"no {CAMPAIGN_FILE}: not a campaign directory (`cgscale render` writes it)",
-        )
-    if not isinstance(index.get("spec"), dict) or not isinstance(index.get("runs"), list):
-        raise StatsError(campaign_dir / CAMPAIGN_FILE, "needs 'spec' and 'runs'")
-    return index
 
 
 def settings_from(
@@ -350,6 +303,50 @@ def discover_runs(campaign_dir: Path, index: dict[str, Any]) -> tuple[list[RunEn
     return entries, extra
 
 
+#: What :func:`prefetch` parsed of finished runs while the campaign ran: by run directory
+#: and the identity of its DONE.json, the curve and the sample state (or the error of each).
+_PREFETCHED: dict[tuple[str, int, int], dict[str, Any]] = {}
+_PREFETCH_LOCK = threading.Lock()
+
+
+def _done_key(run_dir: Path) -> tuple[str, int, int] | None:
+    try:
+        stat = (run_dir / "DONE.json").stat()
+    except OSError:
+        return None
+    return str(run_dir.resolve()), stat.st_mtime_ns, stat.st_size
+
+
+def prefetch(run_dir: Path) -> None:
+    """Parse a finished run now (its loading curve, its sample state), for the report this
+    process builds later (``cgscale run``: while the other runs go on). The report takes what
+    is here, once, for a run whose DONE.json is the one parsed; anything else it parses."""
+    run_dir = Path(run_dir)
+    key = _done_key(run_dir)
+    if key is None:
+        return
+    parsed: dict[str, Any] = {}
+    for what, parse in (("curve", build_curve), ("state", sample_state)):
+        try:
+            parsed[what] = parse(run_dir)
+        except CgscaleError as exc:  # the report's reason, raised again where it is used
+            parsed[what] = exc
+    with _PREFETCH_LOCK:
+        _PREFETCHED[key] = parsed
+
+
+def _parsed(run_dir: Path, what: str, parse: Any) -> Any:
+    """``parse(run_dir)``, or what :func:`prefetch` got for it (taken: used once)."""
+    key = _done_key(run_dir)
+    with _PREFETCH_LOCK:
+        found = _PREFETCHED.get(key, {}).pop(what, None) if key is not None else None
+    if found is None:
+        return parse(run_dir)
+    if isinstance(found, BaseException):
+        raise found
+    return found
+
+
 def analyse_runs(
     campaign_dir: Path,
     entries: list[RunEntry],
@@ -375,7 +372,7 @@ def analyse_runs(
         try:
             curve = curves_cache.get(entry.run_id) if curves_cache is not None else None
             if curve is None:
-                curve = build_curve(run_dir)
+                curve = _parsed(run_dir, "curve", build_curve)
             measure = settings.measure.spec
             assert measure is not None
             g = fit_measure(curve, measure, settings.window, series=settings.series, where=run_dir)
@@ -464,7 +461,7 @@ def _state_columns(
         state = states[run_id]
     else:
         try:
-            state = sample_state(run_dir)
+            state = _parsed(run_dir, "state", sample_state)
             if write:
                 write_state(run_dir, state)
         except CgscaleError as exc:

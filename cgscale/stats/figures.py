@@ -1,8 +1,18 @@
-"""Figures 4-6 of the paper from the statistics tables (matplotlib, Agg, fixed style)."""
+"""Figures 4-6 of the paper from the statistics tables (matplotlib, Agg, fixed style).
+
+Each figure is drawn once per file: its margins are set from the sizes of its labels
+(:func:`_layout`, no layout pass that draws the figure first, as ``tight_layout`` does), its
+PNG and SVG are each one draw. :class:`cgscale.stats.drawing.Drawing` calls these functions
+in worker processes, which set the style once (:func:`use_style`); called in any other
+process a figure sets it for itself and leaves the caller's ``rcParams`` as they were.
+"""
 
 from __future__ import annotations
 
+import contextlib
+import functools
 import math
+from collections.abc import Iterator
 from fractions import Fraction
 from pathlib import Path
 
@@ -25,17 +35,46 @@ STYLE = {
     "axes.grid": True,
     "grid.alpha": 0.3,
     "lines.linewidth": 1.0,
+    # titles at the top of their axes (no ticks up there): matplotlib then does not measure
+    # every tick label of the figure again to place them
+    "axes.titley": 1.0,
 }
+#: SVG ids from a fixed salt, so reruns give the same bytes.
+SVG_STYLE = {"svg.hashsalt": "cgscale"}
 #: PNG metadata: no software version or date, so reruns give the same bytes.
 METADATA = {"Software": None}
+#: zlib level of the PNGs: 3 compresses as fast as 1 and 3 % larger than the default 6,
+#: which takes 1.7 times as long (the report's 30 PNGs)
+PNG_OPTIONS = {"compress_level": 3}
 #: Points of the strain grid on which the h = 1 mean curve is taken for the theory markers.
 THEORY_POINTS = 11
+
+_style_set = False
+
+
+def use_style() -> None:
+    """Set the figures' style in this process's ``rcParams`` for good (a worker process of
+    :class:`~cgscale.stats.drawing.Drawing`): the figures then skip setting it each time."""
+    global _style_set
+    matplotlib.style.use("default")
+    matplotlib.rcParams.update({**STYLE, **SVG_STYLE})
+    _style_set = True
+
+
+@contextlib.contextmanager
+def _style() -> Iterator[None]:
+    """The figures' style for one figure, unless :func:`use_style` set it for the process."""
+    if _style_set:
+        yield
+        return
+    with matplotlib.style.context("default"), matplotlib.rc_context(STYLE):
+        yield
 
 
 def _save(fig: Figure, path: Path) -> Path:
     """Save through the Agg canvas (no pyplot: no global figure state)."""
     path.parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(path, format="png", metadata=METADATA)
+    fig.savefig(path, format="png", metadata=METADATA, pil_kwargs=PNG_OPTIONS)
     return path
 
 
@@ -43,18 +82,188 @@ def _save(fig: Figure, path: Path) -> Path:
 SVG_METADATA = {"Date": None, "Creator": None}
 
 
+#: The figures written as a PNG and an SVG (by :func:`_save_png_svg`).
+PNG_AND_SVG = frozenset({"fig_bias_vs_scale", "fig_points_bias", "fig_hmax", "fig_windows"})
+#: What :func:`_save_png_svg` writes: both, or one (a worker drawing the PNG of a figure
+#: while another draws its SVG: :class:`~cgscale.stats.drawing.Drawing`).
+_formats: tuple[str, ...] = ("png", "svg")
+
+
+@contextlib.contextmanager
+def only(*formats: str) -> Iterator[None]:
+    """Figures drawn in this block write only ``formats`` of their PNG and SVG."""
+    global _formats
+    before, _formats = _formats, tuple(formats)
+    try:
+        yield
+    finally:
+        _formats = before
+
+
 def _save_png_svg(fig: Figure, path: Path) -> Path:
     """The PNG at ``path`` and a vector SVG beside it (same name, ``.svg``)."""
-    _save(fig, path)
-    with matplotlib.rc_context({"svg.hashsalt": "cgscale"}):
-        fig.savefig(path.with_suffix(".svg"), format="svg", metadata=SVG_METADATA)
+    if "png" in _formats:
+        _save(fig, path)
+    if "svg" in _formats:
+        path.parent.mkdir(parents=True, exist_ok=True)
+        with contextlib.nullcontext() if _style_set else matplotlib.rc_context(SVG_STYLE):
+            fig.savefig(path.with_suffix(".svg"), format="svg", metadata=SVG_METADATA)
     return path
+
+
+# ------------------------------------------------------------------ margins without a draw
+
+#: Heights of one line of text in units of its font size, as matplotlib measures them in
+#: DejaVu Sans: digits (tick labels), and words with brackets or descenders (axis labels); a
+#: title stands on its baseline, the cap height above it.
+_DIGITS_LINE, _WORDS_LINE, _CAP = 1.05, 1.15, 0.8
+#: Text is drawn at whole pixels (hinted): a little wider than its advance widths.
+_HINTING = 1.05
+
+
+@functools.lru_cache(maxsize=1)
+def _font():  # the FT2Font of the style's font: an instance of its own, not matplotlib's
+    from matplotlib import font_manager
+    from matplotlib.ft2font import FT2Font
+
+    return FT2Font(font_manager.findfont(font_manager.FontProperties()))
+
+
+@functools.lru_cache(maxsize=512)
+def _advance(char: str) -> float:
+    """The advance width of ``char`` in em (its font's, kerning left out)."""
+    font = _font()
+    font.set_size(100.0, 72.0)  # 100 pt at 72 dpi: an advance of 1 pt = 1 % of an em
+    return font.load_char(ord(char)).linearHoriAdvance / 65536.0 / 100.0
+
+
+def _width(text: str, size: float) -> float:
+    """The width in points of one line of plain text (mathtext: its characters, roughly)."""
+    if "$" in text:
+        text = text.replace("\\mathdefault", "").translate(str.maketrans("", "", "${}^_\\"))
+    return _HINTING * size * sum(_advance(c) for c in text)
+
+
+def _size(key: str) -> float:
+    from matplotlib.font_manager import FontProperties
+
+    return FontProperties(size=matplotlib.rcParams[key]).get_size_in_points()
+
+
+def _ticks(axis: matplotlib.axis.Axis, limits: tuple[float, float]) -> list[tuple[float, str]]:
+    """The major ticks the axis will label inside its view ``limits``: (location, label)."""
+    lo, hi = sorted(limits)
+    span = (hi - lo) * 1e-9
+    locs = [x for x in axis.get_majorticklocs() if lo - span <= x <= hi + span]
+    labels = axis.get_major_formatter().format_ticks(locs)
+    return [(x, t) for x, t in zip(locs, labels, strict=True) if t]
+
+
+def _needs(ax: Axes, width: float | None) -> dict[str, float]:
+    """The room ``ax`` needs outside its box, in points, on each side (``width``: the box's
+    width in points, for how far its first and last x tick labels stick out; None: by half
+    their width)."""
+    rc = matplotlib.rcParams
+    tick = _size("xtick.labelsize")
+    x_on = ax.xaxis.get_tick_params(which="major").get("labelbottom", True)
+    y_on = ax.yaxis.get_tick_params(which="major").get("labelleft", True)
+    x_ticks = _ticks(ax.xaxis, ax.get_xlim()) if x_on else []
+    y_ticks = _ticks(ax.yaxis, ax.get_ylim()) if y_on else []
+    left = rc["ytick.major.size"] + (
+        rc["ytick.major.pad"] + max(_width(t, tick) for _, t in y_ticks) if y_ticks else 0.0
+    )
+    ylabel = ax.yaxis.label
+    if ylabel.get_text():
+        left += rc["axes.labelpad"] + _WORDS_LINE * ylabel.get_fontsize()
+    bottom = rc["xtick.major.size"]
+    if x_ticks:
+        bottom += rc["xtick.major.pad"] + _DIGITS_LINE * tick
+        if ax.xaxis.get_major_formatter().get_offset():
+            bottom += _DIGITS_LINE * tick
+    xlabel = ax.xaxis.label
+    if xlabel.get_text():
+        bottom += rc["axes.labelpad"] + _WORDS_LINE * xlabel.get_fontsize()
+    top = 0.0
+    if ax.title.get_text():
+        top = rc["axes.titlepad"] + _CAP * ax.title.get_fontsize()
+    if y_ticks and ax.yaxis.get_major_formatter().get_offset():
+        top = max(top, _DIGITS_LINE * tick + rc["ytick.major.pad"])
+    # the first and the last x tick label are centred on their ticks: what sticks out
+    out = {"left": 0.0, "right": 0.0}
+    to_axes = ax.transScale + ax.transLimits
+    for (x, label), side in ((x_ticks[0], "left"), (x_ticks[-1], "right")) if x_ticks else ():
+        half = _width(label, tick) / 2
+        if width is None:
+            out[side] = half
+            continue
+        at = float(to_axes.transform((x, 0.0))[0])
+        inside = (at if side == "left" else 1.0 - at) * width
+        out[side] = max(0.0, half - inside)
+    return {"left": max(left, out["left"]), "right": out["right"], "bottom": bottom, "top": top}
+
+
+def _layout(fig: Figure) -> None:
+    """Margins and spacing from the sizes of the figure's labels, as ``tight_layout`` sets
+    them (its padding: 1.08 font sizes), but from text widths alone: nothing is drawn. Twice:
+    the second time with the boxes' widths the first gave (for the x tick labels at the
+    boxes' ends)."""
+    axes = [ax for ax in fig.axes if ax.get_subplotspec() is not None]
+    if not axes:
+        return
+    widths: dict[int, float | None] = {id(ax): None for ax in axes}
+    for _ in range(2):
+        _adjust(fig, axes, widths)
+        fig_width = float(fig.get_size_inches()[0]) * 72.0
+        widths = {id(ax): ax.get_position().width * fig_width for ax in axes}
+
+
+def _adjust(fig: Figure, axes: list[Axes], widths: dict[int, float | None]) -> None:
+    grid = axes[0].get_subplotspec().get_gridspec()
+    rows, cols = grid.get_geometry()
+    pad = 1.08 * matplotlib.rcParams["font.size"]
+    width, height = (float(v) * 72.0 for v in fig.get_size_inches())
+    sides = ("left", "right", "top", "bottom")
+    need = {side: [[0.0] * cols for _ in range(rows)] for side in sides}
+    for ax in axes:
+        spec = ax.get_subplotspec()
+        for side, value in _needs(ax, widths[id(ax)]).items():
+            r = spec.rowspan.start if side == "top" else spec.rowspan.stop - 1
+            c = spec.colspan.start if side == "left" else spec.colspan.stop - 1
+            need[side][r][c] = max(need[side][r][c], value)
+
+    def column(side: str, c: int) -> float:
+        return max(need[side][r][c] for r in range(rows))
+
+    def row(side: str, r: int) -> float:
+        return max(need[side][r][c] for c in range(cols))
+
+    left = pad + column("left", 0)
+    right = pad + column("right", cols - 1)
+    top = pad + row("top", 0)
+    bottom = pad + row("bottom", rows - 1)
+    gap_w = max(
+        (column("right", c) + column("left", c + 1) + pad for c in range(cols - 1)), default=0.0
+    )
+    gap_h = max((row("bottom", r) + row("top", r + 1) + pad for r in range(rows - 1)), default=0.0)
+    inner_w = max(width - left - right, 1.0)
+    inner_h = max(height - top - bottom, 1.0)
+    # GridSpec: a gap of s points between n cells in t points is wspace = s n / (t - s (n - 1))
+    wspace = gap_w * cols / max(inner_w - gap_w * (cols - 1), 1.0)
+    hspace = gap_h * rows / max(inner_h - gap_h * (rows - 1), 1.0)
+    fig.subplots_adjust(
+        left=left / width,
+        right=1.0 - right / width,
+        bottom=bottom / height,
+        top=1.0 - top / height,
+        wspace=wspace,
+        hspace=hspace,
+    )
 
 
 def fig_bias_vs_scale(bias: pd.DataFrame, settings: Settings, path: Path) -> Path:
     """Signed bias (mean of (G_i - G_th) / G_th) against h with its 95 % t-interval (and the
     interval including the uncertainty of the h = 1 reference), a line per rule; zero line."""
-    with matplotlib.style.context("default"), matplotlib.rc_context(STYLE):
+    with _style():
         fig = Figure(figsize=(5.6, 3.6))
         ax = fig.subplots()
         for i, rule in enumerate(sorted(set(bias["rule"]))):
@@ -87,7 +296,7 @@ def fig_bias_vs_scale(bias: pd.DataFrame, settings: Settings, path: Path) -> Pat
         ax.set_title(f"{settings.measure.name}: signed bias vs h (95 % intervals)", fontsize=8)
         if ax.get_legend_handles_labels()[0]:
             ax.legend(fontsize=7)
-        fig.tight_layout()
+        _layout(fig)
         return _save_png_svg(fig, path)
 
 
@@ -95,7 +304,7 @@ def fig_points_bias(bias: pd.DataFrame, keys: list[str], path: Path) -> Path:
     """The primary measure's signed bias against h, a line per sweep point (and rule), with
     its 95 % t-interval; one panel per rule, one shared y axis; a zero line."""
     rules = sorted(set(bias["rule"])) if len(bias) else []
-    with matplotlib.style.context("default"), matplotlib.rc_context(STYLE):
+    with _style():
         fig = Figure(figsize=(4.2 * max(1, len(rules)), 3.4))
         axes = fig.subplots(1, max(1, len(rules)), squeeze=False, sharey=True)[0]
         for ax, rule in zip(axes, rules, strict=False):
@@ -122,7 +331,7 @@ def fig_points_bias(bias: pd.DataFrame, keys: list[str], path: Path) -> Path:
             if ax.get_legend_handles_labels()[0]:
                 ax.legend(fontsize=7)
         axes[0].set_ylabel("signed bias (G - G_th) / G_th [-]")
-        fig.tight_layout()
+        _layout(fig)
         return _save_png_svg(fig, path)
 
 
@@ -133,7 +342,7 @@ def fig_hmax(
     e = a (h - 1) and its 95 % band (the wider of the delta and bootstrap intervals, the h = 1
     reference counted), the step model e = b (dotted, with its interval) and +-eps; below it
     the mean residual of the line per h (the check of the model); each panel its own y axis."""
-    with matplotlib.style.context("default"), matplotlib.rc_context(STYLE):
+    with _style():
         k = max(1, len(panels))
         fig = Figure(figsize=(3.4 * k, 5.2))
         axes = fig.subplots(2, k, squeeze=False, height_ratios=[2, 1])
@@ -188,7 +397,7 @@ def fig_hmax(
                 top.legend(fontsize=7)
         axes[0][0].set_ylabel("signed error e [-]")
         axes[1][0].set_ylabel("mean residual [-]")
-        fig.tight_layout()
+        _layout(fig)
         return _save_png_svg(fig, path)
 
 
@@ -196,7 +405,7 @@ def fig_windows(table: pd.DataFrame, settings: Settings, path: Path) -> Path:
     """The primary measure's answer against the end of the strain window: the slope a of
     e = a (h - 1) (top) and the signed bias at the largest h (bottom), each with its 95 %
     interval, one line per rule and series; the campaign's window marked."""
-    with matplotlib.style.context("default"), matplotlib.rc_context(STYLE):
+    with _style():
         fig = Figure(figsize=(6.4, 5.6))
         top, bottom = fig.subplots(2, 1, sharex=True)
         styles = ("-", "--", ":", "-.")
@@ -227,7 +436,7 @@ def fig_windows(table: pd.DataFrame, settings: Settings, path: Path) -> Path:
         top.set_title(f"{settings.measure.name}: every window (95 % intervals)", fontsize=9)
         if top.get_legend_handles_labels()[0]:
             top.legend(fontsize=7)
-        fig.tight_layout()
+        _layout(fig)
         return _save_png_svg(fig, path)
 
 
@@ -261,7 +470,7 @@ def fig4_force_strain(
     rules = sorted(set(samples["rule"])) or list(settings.rules)
     hs = sorted(set(samples["h"])) or list(settings.scale_factors)
     unit = settings.measure.unit or "-"
-    with matplotlib.style.context("default"), matplotlib.rc_context(STYLE):
+    with _style():
         fig = Figure(figsize=(3.2 * max(1, len(hs)), 2.8 * len(rules)))
         axes = fig.subplots(len(rules), max(1, len(hs)), squeeze=False, sharex=True)
         for i, rule in enumerate(rules):
@@ -301,7 +510,7 @@ def fig4_force_strain(
                 ax.set_xlabel(f"{_x(settings).replace('_', ' ')} [{x_unit}]")
                 if j == 0:
                     ax.set_ylabel(f"{settings.measure.name} [{unit}]")
-        fig.tight_layout()
+        _layout(fig)
         return _save(fig, path)
 
 
@@ -332,7 +541,7 @@ def fig5_error_vs_scale(
     errors: pd.DataFrame, trends: pd.DataFrame, settings: Settings, path: Path
 ) -> Path:
     """Mean relative error vs h, one panel per n: bootstrap CI as bars, the OLS trend."""
-    with matplotlib.style.context("default"), matplotlib.rc_context(STYLE):
+    with _style():
         fig, axes = _panels(settings)
         for ax, n in zip(axes, settings.sample_counts, strict=True):
             rows = errors[(errors["n"] == n) & ~errors["reference"].astype(bool)]
@@ -368,13 +577,13 @@ def fig5_error_vs_scale(
             ax.set_ylabel("mean relative error [-]")
             if len(rows):
                 ax.legend(fontsize=7)
-        fig.tight_layout()
+        _layout(fig)
         return _save(fig, path)
 
 
 def fig6_variance_vs_scale(errors: pd.DataFrame, settings: Settings, path: Path) -> Path:
     """Variance of the per-sample relative errors vs h, one panel per n."""
-    with matplotlib.style.context("default"), matplotlib.rc_context(STYLE):
+    with _style():
         fig, axes = _panels(settings)
         for ax, n in zip(axes, settings.sample_counts, strict=True):
             rows = errors[(errors["n"] == n) & ~errors["reference"].astype(bool)]
@@ -395,7 +604,7 @@ def fig6_variance_vs_scale(errors: pd.DataFrame, settings: Settings, path: Path)
             ax.set_ylabel("variance of relative error [-]")
             if len(rows):
                 ax.legend(fontsize=7)
-        fig.tight_layout()
+        _layout(fig)
         return _save(fig, path)
 
 
@@ -419,7 +628,7 @@ def fig_rules_error_vs_scale(rules: pd.DataFrame, settings: Settings, path: Path
     names = sorted(set(rules["rule"]))
     span = float(rules["h"].max() - rules["h"].min()) if len(rules) else 0.0
     dodge = 0.01 * (span or 1.0)
-    with matplotlib.style.context("default"), matplotlib.rc_context(STYLE):
+    with _style():
         fig = Figure(figsize=(5.6, 3.8))
         ax = fig.subplots()
         rows = rules[rules["mean_err"].notna()]
@@ -474,7 +683,7 @@ def fig_rules_error_vs_scale(rules: pd.DataFrame, settings: Settings, path: Path
         ax.set_ylabel("mean relative error, 95 % CI [-]")
         if len(rows):
             ax.legend(fontsize=7)
-        fig.tight_layout()
+        _layout(fig)
         return _save(fig, path)
 
 
@@ -483,7 +692,7 @@ def fig_measures_error_vs_scale(frame: pd.DataFrame, path: Path) -> Path:
     line per rule, bootstrap interval of the mean per-sample error as a grey band; a zero
     line. One shared y axis, so the measures compare at a glance."""
     measures = list(dict.fromkeys(frame["measure"])) if len(frame) else []
-    with matplotlib.style.context("default"), matplotlib.rc_context(STYLE):
+    with _style():
         k = max(1, len(measures))
         fig = Figure(figsize=(3.2 * k, 3.0))
         axes = fig.subplots(1, k, squeeze=False, sharey=True)[0]
@@ -502,7 +711,7 @@ def fig_measures_error_vs_scale(frame: pd.DataFrame, path: Path) -> Path:
             axes[0].legend(fontsize=7)
         else:
             axes[0].text(0.5, 0.5, "no finished runs", transform=axes[0].transAxes, ha="center")
-        fig.tight_layout()
+        _layout(fig)
         return _save(fig, path)
 
 
@@ -521,7 +730,7 @@ STATE_PANELS = (
 
 def fig_state_vs_scale(table: pd.DataFrame, path: Path) -> Path:
     """The tested state against h: mean +- sd over the samples, a line per rule and quantity."""
-    with matplotlib.style.context("default"), matplotlib.rc_context(STYLE):
+    with _style():
         fig = Figure(figsize=(3.2 * len(STATE_PANELS), 3.0))
         axes = fig.subplots(1, len(STATE_PANELS), squeeze=False)[0]
         rules = sorted(set(table["rule"])) if len(table) else []
@@ -548,14 +757,14 @@ def fig_state_vs_scale(table: pd.DataFrame, path: Path) -> Path:
             ax.set_ylabel(ylabel)
             if k:
                 ax.legend(fontsize=6)
-        fig.tight_layout()
+        _layout(fig)
         return _save(fig, path)
 
 
 def fig_cost_vs_scale(cost: pd.DataFrame, path: Path) -> Path:
     """Wall time per run vs h (log-log): measured means (+- 1 sd) and the engine's cost law
     anchored at the rule's measured h = 1 wall time."""
-    with matplotlib.style.context("default"), matplotlib.rc_context(STYLE):
+    with _style():
         fig = Figure(figsize=(5.6, 3.8))
         ax = fig.subplots()
         drawn = False
@@ -606,7 +815,7 @@ def fig_cost_vs_scale(cost: pd.DataFrame, path: Path) -> Path:
         ax.set_title(f"cost per run vs scale factor ({mode})", fontsize=8)
         ax.set_xlabel("scale factor h [-]")
         ax.set_ylabel("wall time per run [s]")
-        fig.tight_layout()
+        _layout(fig)
         return _save(fig, path)
 
 

@@ -18,90 +18,36 @@ bytes):
   ``fig_rules_error_vs_scale.png``, ``fig_cost_vs_scale.png``.
 
 Each run's ``curve.csv`` is (re)written into its run directory.
+
+This module is light (no numpy, pandas or matplotlib): it decides from ``results/inputs.json``
+whether ``results/`` is current and imports the builder (:mod:`cgscale.stats.build`) only
+when it is not, so that a rerun with nothing changed costs a hash of its inputs.
 """
 
 from __future__ import annotations
 
+import contextlib
 import functools
-import gzip
 import hashlib
 import json
-import math
+import queue
 import shutil
+import threading
 from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import Any
 
-import pandas as pd
-
 from cgscale import __version__
-from cgscale.fileio import replace_dir, staging_dir
-from cgscale.fileio import write_bytes_atomic as write_bytes
-from cgscale.stats import campaign as cs
-from cgscale.stats.bias import (
-    HMAX_COLUMNS,
-    bias_table,
-    hmax_markdown,
-    residuals,
-    signed_errors,
-)
-from cgscale.stats.bias import h_max as hmax_fit
-from cgscale.stats.columns import curve_units, value_unit, with_gradient_units, with_units
-from cgscale.stats.compare import rules_markdown, rules_table
-from cgscale.stats.cost import COST_READING, cost_markdown, cost_table
-from cgscale.stats.curve import (
-    FLOAT_FORMAT,
-    STATEPOINT_FILE,
-    analysis_declarations,
-    number_or_dash,
-    write_csv,
-    write_curve,
-    write_text,
-)
-from cgscale.stats.errors import NothingToReport
-from cgscale.stats.page import write_pages
-from cgscale.stats.precision import error_tables
-from cgscale.stats.state import state_markdown, state_table, write_state
-from cgscale.stats.sweep import build_swept, sweep_points
-from cgscale.stats.windows import write_windows
+from cgscale.fileio import batched_sync, replace_dir, staging_dir
+from cgscale.fileio import write_text_atomic as write_text
+from cgscale.layout import RUNS_DIR, STATEPOINT
+from cgscale.stats.entries import RunEntry, load_index
 
 RESULTS_DIR = "results"
 MEASURES_DIR = "measures"
-#: Columns of ``measures.csv``: every measure's error of the mean per rule and h; ``unit`` is
-#: the unit of its ``theory`` and ``mean`` (the gradient's, which differs between measures).
-MEASURES_COLUMNS = (
-    "measure",
-    "quantity",
-    "level",
-    "unit",
-    "rule",
-    "h",
-    "n",
-    "n_used",
-    "theory",
-    "mean",
-    "err_of_mean",
-    "mean_err",
-    "ci_lo",
-    "ci_hi",
-)
-EQ36_READING = (
-    "Eq. 36 is applied per sample: err_i = |G_theory - G_i| / G_theory; mean_err is the mean "
-    "of the err_i over the first n samples (ordered by seed) and var_err their sample "
-    "variance (ddof = 1), as Figs. 5 and 6 plot; err_of_mean is Eq. 36 read literally with "
-    "G_average the mean gradient of the n samples."
-)
-THEORY_READING = (
-    "G_theory(h) = lambda_F(h) x mean gradient of all finished h = 1 samples of the same "
-    "rule; lambda_F is the scaling engine's factor of the measure's quantity (Eqs. 34-35)."
-)
-SERIES_READING = (
-    "A gradient is the least-squares slope of the measure's first series (a curve column) "
-    "against x over analysis.strain_window; its series named 'thermo', where it has one, is "
-    "reported beside it as gradient_thermo; the next series are used only when the first has "
-    "fewer than 3 points in the window (the series column says which). What each series is: "
-    "the measure's doc."
-)
+STATEPOINT_FILE = STATEPOINT
+#: Every used run's loading curve in one file, for reanalysis without the run directories.
+CURVES_ARCHIVE = "curves.csv.gz"
 
 
 @dataclass(frozen=True)
@@ -112,7 +58,7 @@ class ReportSummary:
     results_dir: Path
     measure: str
     used: tuple[str, ...]
-    excluded: tuple[cs.RunEntry, ...]
+    excluded: tuple[RunEntry, ...]
     files: tuple[Path, ...]
     notes: tuple[str, ...] = field(default_factory=tuple)
     cached: bool = False
@@ -121,291 +67,6 @@ class ReportSummary:
     @property
     def n_used(self) -> int:
         return len(self.used)
-
-
-#: Every used run's loading curve in one file, for reanalysis without the run directories.
-CURVES_ARCHIVE = "curves.csv.gz"
-
-
-def curves_archive(
-    samples: pd.DataFrame, curves: dict[str, pd.DataFrame], units: dict[str, str] | None = None
-) -> bytes:
-    """The loading curve of every sample of ``samples``, one CSV with its ``run_id``, ``rule``,
-    ``h`` and ``seed`` (and swept keys) first, rows in the order of ``samples.csv``, curve
-    columns named with their ``units`` (:func:`cgscale.stats.columns.curve_units`);
-    gzip-compressed with a zero time stamp, so that the same curves give the same bytes."""
-    keys = [c for c in ("run_id", "rule", "h", "seed") if c in samples.columns]
-    keys += [c for c in samples.columns if "." in c]  # swept keys (dotted), if any
-    frames = []
-    for row in samples[keys].to_dict("records"):
-        curve = curves.get(str(row["run_id"]))
-        if curve is None:
-            continue
-        head = pd.DataFrame({k: [row[k]] * len(curve) for k in keys})
-        frames.append(pd.concat([head, curve.reset_index(drop=True)], axis=1))
-    table = pd.concat(frames, ignore_index=True) if frames else pd.DataFrame(columns=keys)
-    table = with_units(table, units or {})
-    text = table.to_csv(index=False, float_format="%.12g", lineterminator="\n")
-    return gzip.compress(text.encode(), mtime=0)
-
-
-def _number(value: Any) -> Any:
-    if isinstance(value, bool) or value is None:
-        return value
-    if isinstance(value, int):
-        return value
-    if isinstance(value, float):
-        if not math.isfinite(value):
-            return None
-        return float(FLOAT_FORMAT % value)
-    return value
-
-
-def _records(frame: pd.DataFrame) -> list[dict[str, Any]]:
-    out = []
-    for row in frame.astype(object).itertuples(index=False):
-        rec = {}
-        for key, value in zip(frame.columns, row, strict=True):
-            if value is pd.NA:
-                value = None
-            elif hasattr(value, "item"):
-                value = value.item()
-            rec[str(key)] = _number(value)
-        out.append(rec)
-    return out
-
-
-def _fmt(value: float, spec: str = ".4E") -> str:
-    return number_or_dash(value, spec)
-
-
-def table3_markdown(table: pd.DataFrame, settings: cs.Settings, notes: list[str]) -> str:
-    """Table 3 as Markdown: one row per rule and h, a column per sample count."""
-    m = settings.measure
-    lines = [
-        f"# Table 3: {m.name}",
-        "",
-        f"Measure: {m.name} (quantity {m.quantity}, {m.level} level, {m.convention}); window "
-        f"[{settings.window[0]:g}, {settings.window[1]:g}]; theory = lambda(h) x mean h = 1 "
-        "value.",
-        *([f"{m.doc}"] if m.doc else []),
-        "",
-    ]
-    for rule in sorted(set(table["rule"])):
-        lines.append(f"- rule {rule}: {m.describe(rule)}")
-    lines.append("")
-    head = ["rule", "h", "lambda_F", "samples", "theoretical value"]
-    head += [f"average of {n}" for n in settings.sample_counts]
-    lines.append("| " + " | ".join(head) + " |")
-    lines.append("|" + "|".join(["---"] * len(head)) + "|")
-    for row in table.itertuples(index=False):
-        r = row._asdict()
-        theory = _fmt(r["theory"]) if math.isfinite(r["theory"]) else "no h = 1: no theory"
-        cells = [r["rule"], f"{r['h']:g}", f"{r['lambda_F']:.6g}", str(r["n_samples"]), theory]
-        for n in settings.sample_counts:
-            used = r[f"used_n{n}"]
-            text = _fmt(r[f"mean_n{n}"])
-            if 0 < used < n:
-                text += f" ({used} of {n})"
-            cells.append(text)
-        lines.append("| " + " | ".join(cells) + " |")
-    if notes:
-        lines += ["", "Notes:", ""] + [f"- {note}" for note in notes]
-    return "\n".join(lines) + "\n"
-
-
-def _measure_catalogue(campaign_dir: Path, entries: list[cs.RunEntry]) -> dict[str, Any]:
-    """The measures the runs' template declares (from the first rendered run)."""
-    for entry in entries:
-        run_dir = campaign_dir / "runs" / entry.run_id
-        if not (run_dir / STATEPOINT_FILE).is_file():
-            continue
-        measures = analysis_declarations(run_dir).get("measures")
-        if isinstance(measures, dict) and measures:
-            return measures
-    return {}
-
-
-def measures_table(per_measure: dict[str, Any]) -> pd.DataFrame:
-    """Every measure's error of the mean per rule and h, at the largest sample count."""
-    rows: list[dict[str, Any]] = []
-    for name, record in per_measure.items():
-        errors = record["errors"]
-        if not errors:
-            continue
-        n_max = max(int(e["n"]) for e in errors)
-        for e in errors:
-            if int(e["n"]) != n_max:
-                continue
-            rows.append(
-                {
-                    "measure": name,
-                    "quantity": record["quantity"],
-                    "level": record["level"],
-                    "unit": record["_value_unit"] or "1",
-                    "rule": e["rule"],
-                    "h": e["h"],
-                    "n": e["n"],
-                    "n_used": e["n_used"],
-                    "theory": e["theory"],
-                    "mean": e["mean_gradient"],
-                    "err_of_mean": e["err_of_mean"],
-                    "mean_err": e["mean_err"],
-                    "ci_lo": e["ci_lo"],
-                    "ci_hi": e["ci_hi"],
-                }
-            )
-    frame = pd.DataFrame(rows, columns=list(MEASURES_COLUMNS))
-    return frame.astype({"h": float}).sort_values(["measure", "rule", "h"], kind="stable")
-
-
-def measures_markdown(frame: pd.DataFrame, settings: cs.Settings) -> str:
-    """``measures.md``: the error of the mean of every measure per rule and h."""
-    lines = [
-        "# Every measure: error of the mean vs scale factor",
-        "",
-        f"Window [{settings.window[0]:g}, {settings.window[1]:g}]; theory = lambda(h) x mean "
-        "h = 1 value (lambda = 1 for a system-level measure in mode coarse_grain); the largest "
-        "sample count; mean per-sample error with its bootstrap 95 % interval beside the "
-        "error of the mean.",
-        "",
-        "| measure | level | rule | h | n | theory | mean | error of the mean | "
-        "mean per-sample error [95 % CI] |",
-        "|---|---|---|---|---|---|---|---|---|",
-    ]
-    for r in frame.itertuples(index=False):
-        lines.append(
-            f"| {r.measure} | {r.level} | {r.rule} | {r.h:g} | {r.n_used} | {_fmt(r.theory)} | "
-            f"{_fmt(r.mean)} | {_fmt(r.err_of_mean, '.4f')} | {_fmt(r.mean_err, '.4f')} "
-            f"[{_fmt(r.ci_lo, '.4f')}, {_fmt(r.ci_hi, '.4f')}] |"
-        )
-    return "\n".join(lines) + "\n"
-
-
-def _notes(
-    settings: cs.Settings, samples: pd.DataFrame, table: pd.DataFrame, entries: list[cs.RunEntry]
-) -> list[str]:
-    notes: list[str] = []
-    means = cs.reference_means(samples)
-    rules = sorted(set(settings.rules) | set(samples["rule"]))
-    for rule in rules:
-        if rule not in means:
-            notes.append(f"rule {rule}: no finished h = 1 run, so no theory value and no errors")
-    for row in table.itertuples(index=False):
-        r = row._asdict()
-        short = [n for n in settings.sample_counts if r[f"used_n{n}"] < n]
-        if short:
-            notes.append(
-                f"rule {r['rule']}, h = {r['h']:g}: only {r['n_samples']} samples, fewer than "
-                f"n = {', '.join(map(str, short))}; those means use all {r['n_samples']}"
-            )
-    excluded = [e for e in entries if e.status != "done"]
-    if excluded:
-        notes.append(
-            f"{len(excluded)} runs excluded (failed, missing, pending or unusable): "
-            "see runs.excluded in summary.json"
-        )
-    if any(cs.is_reference(h) for h in samples["h"]):
-        notes.append(
-            "errors at h = 1 are the scatter of the h = 1 samples about their own mean "
-            "(the theory is built from them); they are not part of the trend"
-        )
-    return notes
-
-
-def _curve_units(campaign_dir: Path, samples: pd.DataFrame) -> dict[str, str]:
-    """The unit of each curve column, from the declarations of the first sample's run (one
-    template per campaign); none without samples."""
-    if samples.empty:
-        return {}
-    return curve_units(
-        analysis_declarations(campaign_dir / "runs" / str(samples["run_id"].iloc[0]))
-    )
-
-
-def _measure_files(
-    campaign_dir: Path,
-    entries: list[cs.RunEntry],
-    settings: cs.Settings,
-    curves: dict[str, pd.DataFrame],
-    out: Path,
-    *,
-    figures: bool,
-    states: dict[str, dict[str, Any]] | None = None,
-    point: dict[str, Any] | None = None,
-) -> tuple[dict[str, Any], list[Path], pd.DataFrame, list[cs.RunEntry], list[str]]:
-    """One measure's samples, Table 3, errors, trend, rules table and figures 4-6 in ``out``."""
-    samples, built, entries = cs.analyse_runs(
-        campaign_dir, entries, settings, write=False, curves_cache=curves, states=states
-    )
-    curves.update(built)
-    units = _curve_units(campaign_dir, samples)
-    m = settings.measure
-    spec_x = m.spec.x if m.spec is not None else "strain"
-    unit = value_unit(m.unit, m.spec.method if m.spec is not None else "gradient", spec_x, units)
-    samples = cs.with_errors(samples, settings)
-    table = cs.table3(samples, settings)
-    errors, trends = error_tables(samples, settings)
-    rules = rules_table(table, errors, entries, settings)
-    notes = _notes(settings, samples, table, entries)
-    bias = bias_table(samples, settings)
-    fits = [
-        hmax_fit(samples, settings, settings.tolerance, rule)
-        for rule in sorted(set(samples["rule"]))
-    ]
-    out.mkdir(parents=True, exist_ok=True)
-    files: list[Path] = []
-    for name, frame in (
-        ("samples.csv", samples),
-        ("table3.csv", table),
-        ("errors.csv", errors),
-        ("trend.csv", trends),
-        ("rules.csv", rules),
-        ("bias.csv", bias),
-    ):
-        write_csv(with_gradient_units(frame, unit), out / name)
-        files.append(out / name)
-    for name, text in (
-        ("table3.md", table3_markdown(table, settings, notes)),
-        ("rules.md", rules_markdown(rules, entries, settings)),
-    ):
-        write_text(out / name, text)
-        files.append(out / name)
-    if figures:
-        from cgscale.stats import figures as fg
-
-        files += [
-            fg.fig4_force_strain(
-                samples, curves, settings, out / "fig4_force_strain.png", units.get(spec_x, "-")
-            ),
-            fg.fig5_error_vs_scale(errors, trends, settings, out / "fig5_error_vs_scale.png"),
-            fg.fig6_variance_vs_scale(errors, settings, out / "fig6_variance_vs_scale.png"),
-            fg.fig_rules_error_vs_scale(rules, settings, out / "fig_rules_error_vs_scale.png"),
-            fg.fig_bias_vs_scale(bias, settings, out / "fig_bias_vs_scale.png"),
-        ]
-    record = {
-        "name": m.name,
-        "quantity": m.quantity,
-        "level": m.level,
-        "convention": m.convention,
-        "unit": m.unit,
-        "doc": m.doc,
-        "factor": {r: m.factor_text(r) for r in sorted(set(settings.rules) | set(samples["rule"]))},
-        "samples": _records(samples),
-        "table3": _records(table),
-        "errors": _records(errors),
-        "trend": _records(trends),
-        "rules": _records(rules),
-        "bias": _records(bias),
-        "h_max": [{**_records(pd.DataFrame([f]))[0], "point": dict(point or {})} for f in fits],
-        "notes": notes,
-        # for the h_max figure: every sample's signed error and the residuals of each fit
-        "_points": samples.assign(e=signed_errors(samples, settings))[["rule", "h", "e"]],
-        "_residuals": {f["rule"]: residuals(samples, settings, f) for f in fits},
-        "_fits": fits,
-        "_value_unit": unit,
-    }
-    return record, files, samples, entries, notes
 
 
 #: ``results/inputs.json``: the hash of what the results were built from, and the summary
@@ -430,12 +91,12 @@ def report_inputs_key(campaign_dir: Path, options: dict[str, Any]) -> str:
     the report's options, the campaign's spec (analysis keys included) and run list, and of
     every run its ``statepoint.json`` (template declarations, parameters) and its record
     (``DONE.json``, ``FAILED.json``, ``INTERRUPTED.json``, or none)."""
-    index = cs.load_index(campaign_dir)
+    index = load_index(campaign_dir)
     digest = hashlib.sha256(_code_digest().encode())
     digest.update(json.dumps(options, sort_keys=True, default=str).encode())
     digest.update(json.dumps(index.get("spec"), sort_keys=True, default=str).encode())
     digest.update(json.dumps(index.get("runs"), sort_keys=True, default=str).encode())
-    runs = campaign_dir / cs.RUNS_DIR
+    runs = campaign_dir / RUNS_DIR
     for run in index.get("runs") or []:
         run_dir = runs / str(run.get("run_id"))
         for name in (STATEPOINT_FILE, "DONE.json", "FAILED.json", "INTERRUPTED.json"):
@@ -461,7 +122,7 @@ def _cached(final: Path, key: str) -> ReportSummary | None:
     if not isinstance(record, dict) or record.get("key") != key:
         return None
     files = [final / str(name) for name in record.get("files") or ()]
-    runs = final.parent / cs.RUNS_DIR
+    runs = final.parent / RUNS_DIR
     written = [runs / str(r) / "curve.csv" for r in record.get("used") or ()]
     if not files or not all(p.is_file() for p in (*files, *written)):
         return None
@@ -470,7 +131,7 @@ def _cached(final: Path, key: str) -> ReportSummary | None:
         results_dir=final,
         measure=str(record.get("measure", "")),
         used=tuple(str(r) for r in record.get("used") or ()),
-        excluded=tuple(cs.RunEntry(**e) for e in record.get("excluded") or ()),
+        excluded=tuple(RunEntry(**e) for e in record.get("excluded") or ()),
         files=tuple(files),
         notes=tuple(str(n) for n in record.get("notes") or ()),
         cached=True,
@@ -511,23 +172,29 @@ def build_report(
             return cached
     staging = staging_dir(final)
     try:
-        points = sweep_points(cs.load_index(Path(campaign_dir)))
-        if points:
-            summary = build_swept(Path(campaign_dir), staging, points, _build_report, options)
-        else:
-            summary = _build_report(Path(campaign_dir), staging, **options)
-        relative = [path.relative_to(staging).as_posix() for path in summary.files]
-        record = {
-            "key": key,
-            "cgscale_version": __version__,
-            "campaign": summary.campaign,
-            "measure": summary.measure,
-            "used": list(summary.used),
-            "excluded": [e.to_json() for e in summary.excluded],
-            "notes": list(summary.notes),
-            "files": relative,
-        }
-        write_text(staging / INPUTS_FILE, json.dumps(record, indent=1, sort_keys=True) + "\n")
+        from cgscale.stats.build import _build_report
+        from cgscale.stats.sweep import build_swept, sweep_points
+
+        points = sweep_points(load_index(Path(campaign_dir)))
+        # every file fsynced at once (the figures too), before results/ is replaced
+        with batched_sync() as pending:
+            if points:
+                summary = build_swept(Path(campaign_dir), staging, points, _build_report, options)
+            else:
+                summary = _build_report(Path(campaign_dir), staging, **options)
+            relative = [path.relative_to(staging).as_posix() for path in summary.files]
+            record = {
+                "key": key,
+                "cgscale_version": __version__,
+                "campaign": summary.campaign,
+                "measure": summary.measure,
+                "used": list(summary.used),
+                "excluded": [e.to_json() for e in summary.excluded],
+                "notes": list(summary.notes),
+                "files": relative,
+            }
+            write_text(staging / INPUTS_FILE, json.dumps(record, indent=1, sort_keys=True) + "\n")
+            pending.extend(summary.files)
         replace_dir(staging, final)
     finally:
         shutil.rmtree(staging, ignore_errors=True)
@@ -535,192 +202,65 @@ def build_report(
     return replace(summary, results_dir=final, files=moved)
 
 
-def _build_report(
-    campaign_dir: Path,
-    results: Path,
-    *,
-    measure: str | None = None,
-    window: tuple[float, float] | None = None,
-    sample_counts: tuple[int, ...] | None = None,
-    series: str | None = None,
-    figures: bool = True,
-    only: set[str] | None = None,
-    point: dict[str, Any] | None = None,
-) -> ReportSummary:
-    """Build the results of ``campaign_dir`` into ``results`` (and every run's ``curve.csv``).
+class Preparation:
+    """The report's work done while the campaign runs (``cgscale run``), in a thread of its
+    own: first the import of the builder and the figures (pandas, scipy, matplotlib: the code
+    of the campaign's start, and loaded by the time the last run ends), then the parse of
+    each run as it finishes (:func:`cgscale.stats.campaign.prefetch`), so that the report
+    after the last run starts at once and has one run to read. :meth:`finish` waits for it
+    (before :func:`build_report`: the figure workers are forked from a single thread)."""
 
-    ``measure`` (default: the template's first) is the primary measure, whose tables are
-    written at the top of ``results/``; every measure the template declares gets the same
-    tables and figures under ``results/measures/<name>/``. ``window`` and ``sample_counts``
-    override the campaign's; ``series`` names the series of the primary measure to use alone.
-    """
-    index = cs.load_index(campaign_dir)
-    entries, extra = cs.discover_runs(campaign_dir, index)
-    if only is not None:  # one sweep point: its runs alone, its own h = 1 reference
-        entries = [e for e in entries if e.run_id in only]
-        extra = []
-    catalogue = _measure_catalogue(campaign_dir, entries)
-    settings = cs.settings_from(
-        index,
-        measure=measure,
-        window=window,
-        sample_counts=sample_counts,
-        series=series,
-        measures=catalogue,
-    )
-    mode = str(index["spec"].get("mode") or "coarse_grain")
-    cost = cost_table(
-        entries, mode=mode, rules=settings.rules, scale_factors=settings.scale_factors
-    )
-    curves: dict[str, pd.DataFrame] = {}
-    states: dict[str, dict[str, Any]] = {}
-    primary, files, samples, analysed, notes = _measure_files(
-        campaign_dir,
-        entries,
-        settings,
-        curves,
-        results,
-        figures=False,
-        states=states,
-        point=point,
-    )
-    if samples.empty:
-        raise NothingToReport(campaign_dir, [e.status for e in analysed])
-    units = _curve_units(campaign_dir, samples)
-    for run_id, curve in curves.items():
-        write_curve(campaign_dir / "runs" / run_id, curve, units)
-    write_bytes(results / CURVES_ARCHIVE, curves_archive(samples, curves, units))
-    files.append(results / CURVES_ARCHIVE)
-    for run_id, state in states.items():
-        if "error" not in state:
-            write_state(campaign_dir / "runs" / run_id, state)
-    state = state_table(samples, states)
-    basis = next((str(v.get("porosity_basis")) for v in states.values() if "error" not in v), "-")
-    write_csv(state, results / "state.csv")
-    write_text(results / "state.md", state_markdown(state, basis))
-    files += [results / "state.csv", results / "state.md"]
-    files += write_windows(samples, curves, settings, results, figures=figures)
-    unrecorded = sorted(k for k, v in states.items() if "error" in v)
-    if unrecorded:
-        notes.append(
-            f"{len(unrecorded)} runs without a recorded sample state (state columns empty): "
-            + states[unrecorded[0]]["error"]
-        )
-    per_measure: dict[str, Any] = {}
-    for name in catalogue:
-        other = cs.settings_from(
-            index,
-            measure=name,
-            window=window,
-            sample_counts=sample_counts,
-            series=settings.series if name == settings.measure.name else None,
-            measures=catalogue,
-        )
-        record, written, _, _, _ = _measure_files(
-            campaign_dir,
-            entries,
-            other,
-            curves,
-            results / MEASURES_DIR / name,
-            figures=figures,
-            states=states,
-            point=point,
-        )
-        per_measure[name] = record
-        files += written
-    write_csv(cost, results / "cost.csv")
-    files.append(results / "cost.csv")
-    planned: dict[tuple[str, float], int] = {}
-    for entry in analysed:
-        planned[(entry.rule, entry.h)] = planned.get((entry.rule, entry.h), 0) + 1
-    write_text(results / "cost.md", cost_markdown(cost, planned))
-    files.append(results / "cost.md")
-    hmax = pd.DataFrame(
-        [f for record in per_measure.values() for f in record["_fits"]],
-        columns=list(HMAX_COLUMNS),
-    )
-    write_csv(hmax, results / "hmax.csv")
-    write_text(results / "hmax.md", hmax_markdown(hmax))
-    files += [results / "hmax.csv", results / "hmax.md"]
-    overview = measures_table(per_measure)
-    write_csv(overview, results / "measures.csv")
-    write_text(results / "measures.md", measures_markdown(overview, settings))
-    files += [results / "measures.csv", results / "measures.md"]
+    def __init__(self) -> None:
+        self._queue: queue.SimpleQueue[Path | None] = queue.SimpleQueue()
+        self._thread = threading.Thread(target=self._work, name="cgscale-report", daemon=True)
+        self._thread.start()
 
-    used = tuple(samples["run_id"])
-    excluded = tuple(e for e in analysed if e.status != "done")
-    summary = {
-        "cgscale_version": __version__,
-        "campaign": str(index.get("campaign", campaign_dir.name)),
-        "measure": {k: primary[k] for k in ("name", "quantity", "level", "convention", "factor")},
-        "strain_window": list(settings.window),
-        "sample_counts": list(settings.sample_counts),
-        "force_series": settings.series or "first declared",
-        "readings": {
-            "eq36": EQ36_READING,
-            "theory": THEORY_READING,
-            "series": SERIES_READING,
-            "cost": COST_READING,
-        },
-        "bootstrap": {
-            "resamples": cs.BOOTSTRAP_RESAMPLES,
-            "seed": cs.BOOTSTRAP_SEED,
-            "confidence": cs.CONFIDENCE,
-            "method": "percentile",
-        },
-        "runs": {
-            "planned": len(analysed),
-            "used": sorted(used),
-            "excluded": [e.to_json() for e in excluded],
-            "not_in_campaign_json": extra,
-        },
-        **{k: primary[k] for k in ("samples", "table3", "errors", "trend", "rules")},
-        "cost": _records(cost),
-        "state": {"porosity_basis": basis, "table": _records(state)},
-        "measures": {
-            name: {k: v for k, v in record.items() if k != "samples" and not k.startswith("_")}
-            for name, record in per_measure.items()
-        },
-        "h_max": [f for record in per_measure.values() for f in record["h_max"]],
-        "tolerance": settings.tolerance,
-        "notes": notes,
+    def run_done(self, run_dir: Path) -> None:
+        """Parse this finished run next."""
+        self._queue.put(Path(run_dir))
+
+    def finish(self) -> None:
+        """Wait for what was asked so far (an error is the report's to raise, not this)."""
+        self._queue.put(None)
+        self._thread.join()
+
+    def _work(self) -> None:
+        try:
+            import cgscale.stats.build
+            import cgscale.stats.figures  # noqa: F401
+            from cgscale.stats.campaign import prefetch
+        except Exception:  # the report raises it again, where it is reported
+            prefetch = None
+        while (run_dir := self._queue.get()) is not None:
+            if prefetch is None:
+                continue
+            # on an error the report parses that run itself (and says what is wrong)
+            with contextlib.suppress(Exception):
+                prefetch(run_dir)
+
+
+#: Names that moved to :mod:`cgscale.stats.build` with the code that computes the tables,
+#: still importable from here.
+_MOVED = frozenset(
+    {
+        "EQ36_READING",
+        "MEASURES_COLUMNS",
+        "SERIES_READING",
+        "THEORY_READING",
+        "curves_archive",
+        "measures_markdown",
+        "measures_table",
+        "table3_markdown",
+        "_build_report",
+        "_number",
+        "_records",
     }
-    write_text(
-        results / "summary.json",
-        json.dumps(summary, indent=2, sort_keys=True, allow_nan=False) + "\n",
-    )
-    files.append(results / "summary.json")
-    if figures:
-        from cgscale.stats import figures as fg
+)
 
-        primary_dir = results / MEASURES_DIR / settings.measure.name
-        for name in (
-            "fig4_force_strain.png",
-            "fig5_error_vs_scale.png",
-            "fig6_variance_vs_scale.png",
-            "fig_rules_error_vs_scale.png",
-            "fig_bias_vs_scale.png",
-            "fig_bias_vs_scale.svg",
-        ):
-            write_bytes(results / name, (primary_dir / name).read_bytes())
-            files.append(results / name)
-        files.append(fg.fig_cost_vs_scale(cost, results / "fig_cost_vs_scale.png"))
-        files.append(fg.fig_state_vs_scale(state, results / "fig_state_vs_scale.png"))
-        panels = [
-            (name, r["_points"], r["_fits"], r["_residuals"]) for name, r in per_measure.items()
-        ]
-        files.append(fg.fig_hmax(panels, results / "fig_hmax.png"))
-        files.append(
-            fg.fig_measures_error_vs_scale(overview, results / "fig_measures_error_vs_scale.png")
-        )
-    if point is None:  # one page per campaign (a swept one: at its top, by build_swept)
-        files += write_pages(summary["campaign"], results)
-    return ReportSummary(
-        campaign=summary["campaign"],
-        results_dir=results,
-        measure=settings.measure.name,
-        used=used,
-        excluded=excluded,
-        files=tuple(files),
-        notes=tuple(notes),
-    )
+
+def __getattr__(name: str) -> Any:  # PEP 562: the builder imported on first use
+    if name in _MOVED:
+        from cgscale.stats import build
+
+        return getattr(build, name)
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")

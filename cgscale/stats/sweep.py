@@ -126,7 +126,7 @@ def _pooled_hmax(summaries: list[tuple[dict[str, Any], Any, Path]]) -> pd.DataFr
 
 
 def _json_rows(frame: pd.DataFrame) -> list[dict[str, Any]]:
-    from cgscale.stats.report import _records
+    from cgscale.stats.build import _records
 
     return _records(frame)
 
@@ -148,7 +148,24 @@ def build_swept(
     build_one: Callable[..., Any],
     options: dict[str, Any],
 ) -> Any:
-    """Report every point into ``results/points/<label>/``, then combine their tables."""
+    """Report every point into ``results/points/<label>/``, then combine their tables; the
+    figures of every point are drawn together (:class:`cgscale.stats.drawing.Drawing`)."""
+    from cgscale.stats.drawing import Drawing
+
+    if not options.get("figures", True):
+        return _build_swept(campaign_dir, results, points, build_one, options, None)
+    with Drawing() as drawing:
+        return _build_swept(campaign_dir, results, points, build_one, options, drawing)
+
+
+def _build_swept(
+    campaign_dir: Path,
+    results: Path,
+    points: list[dict[str, Any]],
+    build_one: Callable[..., Any],
+    options: dict[str, Any],
+    drawing: Any,
+) -> Any:
     from cgscale.stats import campaign as cs
 
     index = cs.load_index(campaign_dir)
@@ -160,7 +177,13 @@ def build_swept(
         folder = results / POINTS_DIR / label(point)
         try:
             summaries.append(
-                (point, build_one(campaign_dir, folder, only=only, point=point, **options), folder)
+                (
+                    point,
+                    build_one(
+                        campaign_dir, folder, only=only, point=point, drawing=drawing, **options
+                    ),
+                    folder,
+                )
             )
         except NothingToReport:
             skipped.append(label(point))
@@ -187,11 +210,10 @@ def build_swept(
     if curves is not None:
         (results / CURVES).write_bytes(curves)
         files.append(results / CURVES)
-    if options.get("figures", True) and (results / "bias.csv").is_file():
-        from cgscale.stats import figures as fg
-
+    if drawing is not None and (results / "bias.csv").is_file():
         bias = pd.read_csv(results / "bias.csv")
-        files.append(fg.fig_points_bias(bias, keys, results / "fig_points_bias_vs_scale.png"))
+        path = results / "fig_points_bias_vs_scale.png"
+        files.append(drawing.draw("fig_points_bias", bias, keys, path))
     pooled = _pooled_hmax(summaries)
     if pooled is not None:
         from cgscale.stats.bias import hmax_markdown
@@ -226,6 +248,8 @@ def build_swept(
     files.append(results / "summary.json")
     from cgscale.stats.page import write_pages
 
+    if drawing is not None:
+        drawing.wait()
     files += write_pages(top["campaign"], results)
     first = summaries[0][1]
     notes = tuple(f"sweep point {s} has no finished run" for s in skipped)

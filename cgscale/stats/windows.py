@@ -18,7 +18,7 @@ from __future__ import annotations
 import math
 from collections.abc import Mapping
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 import pandas as pd
@@ -27,6 +27,9 @@ from cgscale.stats.bias import study_h_max
 from cgscale.stats.bias_model import Study, t_quantile
 from cgscale.stats.campaign import Settings, is_reference
 from cgscale.stats.curve import MIN_POINTS, WINDOW_TOLERANCE, number_or_dash
+
+if TYPE_CHECKING:
+    from cgscale.stats.drawing import Drawing
 
 WINDOW_COLUMNS = (
     "rule",
@@ -217,19 +220,37 @@ def write_windows(
     out: Path,
     *,
     figures: bool = True,
+    drawing: Drawing | None = None,
 ) -> list[Path]:
-    """Scan every window and write ``windows.csv``, ``windows.md`` (and the figure) into
-    ``out``; nothing when the primary measure is not a gradient."""
+    """Scan every window and write ``windows.csv``, ``windows.md`` (and the figure: queued on
+    ``drawing`` if given, else drawn here) into ``out``; nothing when the primary measure is
+    not a gradient."""
+    table = window_scan(samples, curves, settings)
+    if drawing is not None:
+        draw_windows(table, settings, out, drawing)
+    elif figures and not table.empty:
+        from cgscale.stats.figures import fig_windows
+
+        fig_windows(table, settings, out / "fig_windows.png")
+    return write_window_tables(table, settings, out, figures=figures or drawing is not None)
+
+
+def draw_windows(table: pd.DataFrame, settings: Settings, out: Path, drawing: Drawing) -> None:
+    """Queue the figure of a :func:`window_scan` (none for an empty one)."""
+    if not table.empty:
+        drawing.draw("fig_windows", table, settings, out / "fig_windows.png")
+
+
+def write_window_tables(
+    table: pd.DataFrame, settings: Settings, out: Path, *, figures: bool
+) -> list[Path]:
+    """``windows.csv`` and ``windows.md`` of a :func:`window_scan` in ``out``; their paths and
+    (``figures``) the figure's."""
     from cgscale.stats.curve import write_csv, write_text
 
-    table = window_scan(samples, curves, settings)
     if table.empty:
         return []
     write_csv(table, out / "windows.csv")
     write_text(out / "windows.md", windows_markdown(table, settings))
     files = [out / "windows.csv", out / "windows.md"]
-    if figures:
-        from cgscale.stats.figures import fig_windows
-
-        files.append(fig_windows(table, settings, out / "fig_windows.png"))
-    return files
+    return files + ([out / "fig_windows.png"] if figures else [])

@@ -192,6 +192,7 @@ def test_report_on_a_fresh_campaign_writes_nothing(tmp_path: Path) -> None:
 def test_report_failing_half_way_keeps_the_old_results(
     reported: Path, monkeypatch: pytest.MonkeyPatch
 ) -> None:
+    from cgscale.stats import build as build_module
     from cgscale.stats import report as report_module
 
     before = snapshot(reported / "results")
@@ -199,7 +200,7 @@ def test_report_failing_half_way_keeps_the_old_results(
     def broken(*args: object, **kwargs: object) -> str:
         raise RuntimeError("disk full (simulated)")
 
-    monkeypatch.setattr(report_module, "measures_markdown", broken)
+    monkeypatch.setattr(build_module, "measures_markdown", broken)
     with pytest.raises(RuntimeError, match="simulated"):
         report_module.build_report(reported, measure="deviator_stress", figures=False)
     assert snapshot(reported / "results") == before
