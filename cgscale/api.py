@@ -27,6 +27,7 @@ from cgscale.dispatch.local import CampaignResult, Event, LocalCampaign
 from cgscale.errors import PathProblem
 from cgscale.expand import RunPlan
 from cgscale.expand import expand as _expand
+from cgscale.layout import RunDir
 from cgscale.spec.load import load_campaign as _load_campaign
 from cgscale.spec.models import CampaignSpec
 from cgscale.stats.report import MEASURES_DIR, RESULTS_DIR, build_report
@@ -131,7 +132,7 @@ class Results:
 
     def curve(self, run_id: str) -> pd.DataFrame:
         """One run's loading curve (``runs/<run_id>/curve.csv``)."""
-        path = self.directory.parent / "runs" / run_id / "curve.csv"
+        path = RunDir.of(self.directory.parent, run_id).curve
         if not path.is_file():
             raise ResultsError(path, "no such curve (`cgscale report` writes it for done runs)")
         return pd.read_csv(path)

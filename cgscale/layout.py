@@ -19,7 +19,7 @@ import socket
 from collections.abc import Callable, Iterator
 from datetime import UTC, datetime
 from pathlib import Path
-from typing import Any, TextIO
+from typing import Any, ClassVar, TextIO
 
 from cgscale import __version__
 from cgscale.fileio import read_json_object, write_text_atomic
@@ -27,14 +27,114 @@ from cgscale.fileio import read_json_object, write_text_atomic
 CAMPAIGN_INDEX = "campaign.json"
 CAMPAIGN_LOG = "cgscale.log"
 RUNS_DIR = "runs"
-STATEPOINT = "statepoint.json"
-#: a run's records, each a JSON object: finished, failed, stopped
-RECORDS = ("DONE.json", "FAILED.json", "INTERRUPTED.json")
+
+
+class RunDir:
+    """One run directory: the name of every file cgscale writes or reads in it (the one place
+    they are written; every stage refers to them through here), and which record it holds.
+
+    Rendered: ``statepoint.json`` (what the run is), the decks and their inputs. Written by
+    the runner: ``screen.txt``, ``stderr.txt``, ``log.liggghts`` (the preparation's log and
+    the loading's, ``log.loading.liggghts`` while it runs), ``attempts``, the lock, and one
+    record: ``DONE.json``, ``FAILED.json`` or ``INTERRUPTED.json``. Written by the report:
+    ``curve.csv`` and ``state.json``.
+    """
+
+    STATEPOINT = "statepoint.json"
+    DONE = "DONE.json"
+    FAILED = "FAILED.json"
+    INTERRUPTED = "INTERRUPTED.json"
+    SCREEN = "screen.txt"
+    STDERR = "stderr.txt"
+    LOG = "log.liggghts"
+    LOADING_LOG = "log.loading.liggghts"
+    LOCK = ".cgscale.lock"
+    ATTEMPTS = "attempts"
+    CURVE = "curve.csv"
+    STATE = "state.json"
+    #: a run's records, each a JSON object: finished, failed, stopped (in that precedence)
+    RECORDS = (DONE, FAILED, INTERRUPTED)
+    #: the record of each status
+    STATUS_RECORDS: ClassVar[dict[str, str]] = {
+        "done": DONE,
+        "failed": FAILED,
+        "interrupted": INTERRUPTED,
+    }
+
+    def __init__(self, path: Path | str) -> None:
+        self.path = Path(path)
+
+    @classmethod
+    def of(cls, campaign_dir: Path | str, run_id: str) -> RunDir:
+        return cls(Path(campaign_dir) / RUNS_DIR / run_id)
+
+    def __truediv__(self, name: str) -> Path:
+        return self.path / name
+
+    def __fspath__(self) -> str:
+        return str(self.path)
+
+    def __repr__(self) -> str:
+        return f"RunDir({str(self.path)!r})"
+
+    @property
+    def run_id(self) -> str:
+        return self.path.name
+
+    @property
+    def statepoint(self) -> Path:
+        return self.path / self.STATEPOINT
+
+    @property
+    def done(self) -> Path:
+        return self.path / self.DONE
+
+    @property
+    def failed(self) -> Path:
+        return self.path / self.FAILED
+
+    @property
+    def interrupted(self) -> Path:
+        return self.path / self.INTERRUPTED
+
+    @property
+    def screen(self) -> Path:
+        return self.path / self.SCREEN
+
+    @property
+    def log(self) -> Path:
+        return self.path / self.LOG
+
+    @property
+    def curve(self) -> Path:
+        return self.path / self.CURVE
+
+    @property
+    def state_file(self) -> Path:
+        return self.path / self.STATE
+
+    def record(
+        self, read: Callable[[Path], dict[str, Any] | None]
+    ) -> tuple[str | None, dict[str, Any] | None]:
+        """The run's record and its status, ``done``, ``failed`` or ``interrupted`` (a
+        ``DONE.json`` first, then ``FAILED.json``, then ``INTERRUPTED.json``), read by
+        ``read`` (the caller's reader: its error for a broken file); ``(None, None)``
+        without one. Whether a DONE.json still matches its deck is the runner's question
+        (:func:`cgscale.dispatch.run_one.run_one`)."""
+        for status, name in self.STATUS_RECORDS.items():
+            data = read(self.path / name)
+            if data is not None:
+                return status, data
+        return None, None
+
+
+STATEPOINT = RunDir.STATEPOINT
+RECORDS = RunDir.RECORDS
 
 
 def run_path(campaign_dir: Path, run_id: str) -> Path:
     """``campaign_dir/runs/<run_id>``."""
-    return Path(campaign_dir) / RUNS_DIR / run_id
+    return RunDir.of(campaign_dir, run_id).path
 
 
 def write_index(campaign_dir: Path, index: dict[str, Any]) -> None:

@@ -29,6 +29,7 @@ from cgscale.cli.base import (
     stop_on_signals,
     warn_not_quasi_static,
 )
+from cgscale.layout import RunDir
 
 
 @command("submit", example="cgscale submit campaigns/smoke.yaml --out runs --throttle 2 --dry-run")
@@ -157,7 +158,7 @@ def submit_command(
 
 
 def _summary(root: Path, run_ids: list[str]) -> str:
-    done = sum((root / "runs" / r / "DONE.json").exists() for r in run_ids)
+    done = sum(RunDir.of(root, r).done.exists() for r in run_ids)
     rest = len(run_ids) - done
     return f"{done} of {len(run_ids)} runs done" + (
         f", {rest} queued or running in Slurm" if rest else ""
@@ -197,7 +198,7 @@ def run_task_command(
             for line, run_id in enumerate(run_ids, start=index * runs_per_task + 1):
                 if cancel.is_set():
                     break
-                run_dir = campaign_dir / "runs" / run_id
+                run_dir = RunDir.of(campaign_dir, run_id).path
                 if not (run_dir / STATEPOINT).is_file():
                     raise TaskError(
                         run_dir, f"run {run_id} (line {line} of {list_file}) is not rendered"

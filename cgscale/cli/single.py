@@ -22,6 +22,7 @@ from cgscale.cli.base import (
     stderr,
 )
 from cgscale.errors import UnitError
+from cgscale.layout import RunDir
 
 
 @command("run-one", example='cgscale run-one runs/smoke/runs/<run_id> --timeout "10 min"')
@@ -46,7 +47,7 @@ def run_one_command(
         if (run_dir.parent.parent / "campaign.json").is_file():
             log_campaign(run_dir.parent.parent)
         settings: dict[str, Any] = {}
-        statepoint = run_dir / "statepoint.json"
+        statepoint = run_dir / RunDir.STATEPOINT
         if statepoint.is_file():
             try:
                 settings = json.loads(statepoint.read_text()).get("execution") or {}

@@ -33,7 +33,7 @@ from cgscale.deck.templates import Template
 from cgscale.errors import TemplateError
 from cgscale.expand import RunPlan, expand, template_of
 from cgscale.fileio import batched_sync, write_text_atomic
-from cgscale.layout import RUNS_DIR, run_path, write_index, write_statepoint
+from cgscale.layout import RUNS_DIR, RunDir, run_path, write_index, write_statepoint
 from cgscale.scaling.engine import Mode
 from cgscale.scaling.rules import get_rule
 from cgscale.spec.models import CampaignSpec
@@ -210,7 +210,7 @@ def statepoint_record(
         "deck": template.deck,
         "completion": dict(template.completion),
         "prepare": template.prepare,
-        "inputs": sorted([*inputs, "statepoint.json"]),
+        "inputs": sorted([*inputs, RunDir.STATEPOINT]),
         "outputs": list(template.outputs),
         "statepoint": plan.statepoint,
         **{k: v for k, v in plan.to_json().items() if k != "run_id"},
@@ -279,7 +279,7 @@ class Rendered:
 
 def render_run(spec: CampaignSpec, plan: RunPlan, run_dir: Path) -> Rendered:
     """Render one run into ``run_dir`` (created); a finished run is left untouched."""
-    if (run_dir / "DONE.json").exists():
+    if (run_dir / RunDir.DONE).exists():
         return Rendered(plan, run_dir, written=False)
     spec = plan.spec or spec  # the campaign of the run's sweep point
     template = template_of(spec)

@@ -37,7 +37,7 @@ from typing import Any
 
 from cgscale.dispatch.errors import RunDirError
 from cgscale.fileio import read_json_object, sha256_file
-from cgscale.layout import open_locked, unlock
+from cgscale.layout import RunDir, open_locked, unlock
 
 PREPARED_DIR = "prepared"
 PREPARED_RECORD = "PREPARED.json"
@@ -235,8 +235,8 @@ def needed_keys(run_dirs: list[Path]) -> dict[str, list[Path]]:
     keys: dict[str, list[Path]] = {}
     for run_dir in run_dirs:
         try:
-            raw = json.loads((run_dir / "statepoint.json").read_text(encoding="utf-8"))
-            prepare = PrepareSpec.from_json(raw.get("prepare"), run_dir / "statepoint.json")
+            raw = json.loads((run_dir / RunDir.STATEPOINT).read_text(encoding="utf-8"))
+            prepare = PrepareSpec.from_json(raw.get("prepare"), run_dir / RunDir.STATEPOINT)
             if prepare is None:
                 continue
             keys.setdefault(preparation_key(run_dir, prepare), []).append(run_dir)

@@ -1,4 +1,4 @@
-"""Names of a run directory's files, what statepoint.json tells the runner, and run records.
+"""What statepoint.json tells the runner, and run records (the files' names: :class:`RunDir`).
 
 ``DONE.json``, ``FAILED.json`` and ``INTERRUPTED.json`` are written atomically (a temporary
 file, fsync, rename, fsync of the directory) and read back by :func:`read_record`.
@@ -15,16 +15,17 @@ from typing import Any, Literal
 from cgscale import fileio
 from cgscale.dispatch.errors import RecordError, RunDirError
 from cgscale.dispatch.prepared import PrepareSpec, default_cache
+from cgscale.layout import RunDir
 
-STATEPOINT = "statepoint.json"
-DONE = "DONE.json"
-FAILED = "FAILED.json"
-INTERRUPTED = "INTERRUPTED.json"
-SCREEN = "screen.txt"
-STDERR = "stderr.txt"
-LOG = "log.liggghts"
-LOCK = ".cgscale.lock"
-ATTEMPTS = "attempts"
+STATEPOINT = RunDir.STATEPOINT
+DONE = RunDir.DONE
+FAILED = RunDir.FAILED
+INTERRUPTED = RunDir.INTERRUPTED
+SCREEN = RunDir.SCREEN
+STDERR = RunDir.STDERR
+LOG = RunDir.LOG
+LOCK = RunDir.LOCK
+ATTEMPTS = RunDir.ATTEMPTS
 SCREEN_TAIL_LINES = 30
 KILL_GRACE_S = 5.0
 #: How often a running LIGGGHTS is checked for a timeout or a cancellation.
@@ -162,12 +163,7 @@ def _read_json_record(path: Path) -> dict[str, Any] | None:
 def read_record(run_dir: str | Path) -> dict[str, Any] | None:
     """The run's DONE.json if it exists, else its FAILED.json, else its INTERRUPTED.json,
     else ``None``."""
-    run_dir = Path(run_dir)
-    for name in (DONE, FAILED, INTERRUPTED):
-        record = _read_json_record(run_dir / name)
-        if record is not None:
-            return record
-    return None
+    return RunDir(run_dir).record(_read_json_record)[1]
 
 
 def write_json_atomic(path: Path, record: dict[str, Any]) -> None:

@@ -76,10 +76,10 @@ from cgscale.dispatch.records import (
     write_json_atomic,
 )
 from cgscale.fileio import sha256_file
-from cgscale.layout import locked
+from cgscale.layout import RunDir, locked
 
 #: The loading's own log while it runs; then joined after the preparation's into log.liggghts.
-LOADING_LOG = "log.loading.liggghts"
+LOADING_LOG = RunDir.LOADING_LOG
 
 __all__ = [
     "ATTEMPTS",

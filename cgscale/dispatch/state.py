@@ -11,9 +11,10 @@ from typing import Any
 
 from cgscale.dispatch.errors import RecordError
 from cgscale.dispatch.lock import is_locked
-from cgscale.dispatch.records import DONE, FAILED, INTERRUPTED, LOCK, STATEPOINT
+from cgscale.dispatch.records import DONE, LOCK, STATEPOINT
 from cgscale.errors import PathProblem
 from cgscale.fileio import read_json_object
+from cgscale.layout import RunDir
 
 CAMPAIGN_INDEX = "campaign.json"
 
@@ -97,14 +98,9 @@ def run_status(run_dir: Path, current: bool, plan: dict[str, Any] | None = None)
         record = _json(run_dir / DONE)
     elif is_locked(run_dir / LOCK):
         state = RunState.RUNNING
-    elif (record := _json(run_dir / DONE)) is not None:
-        state = RunState.DONE
-    elif (record := _json(run_dir / FAILED)) is not None:
-        state = RunState.FAILED
-    elif (record := _json(run_dir / INTERRUPTED)) is not None:
-        state = RunState.INTERRUPTED
     else:
-        state = RunState.PENDING
+        status, record = RunDir(run_dir).record(_json)
+        state = RunState.PENDING if status is None else RunState(status)
     record = record or {}
     prepared = record.get("prepared") if isinstance(record.get("prepared"), dict) else None
     return RunStatus(

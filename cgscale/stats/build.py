@@ -20,6 +20,7 @@ import pandas as pd
 
 from cgscale import __version__
 from cgscale.fileio import write_bytes_atomic as write_bytes
+from cgscale.layout import RunDir
 from cgscale.stats import campaign as cs
 from cgscale.stats.bias import (
     HMAX_COLUMNS,
@@ -176,7 +177,7 @@ def table3_markdown(table: pd.DataFrame, settings: cs.Settings, notes: list[str]
 def _measure_catalogue(campaign_dir: Path, entries: list[cs.RunEntry]) -> dict[str, Any]:
     """The measures the runs' template declares (from the first rendered run)."""
     for entry in entries:
-        run_dir = campaign_dir / "runs" / entry.run_id
+        run_dir = RunDir.of(campaign_dir, entry.run_id).path
         if not (run_dir / STATEPOINT_FILE).is_file():
             continue
         measures = analysis_declarations(run_dir).get("measures")
@@ -278,7 +279,7 @@ def _curve_units(campaign_dir: Path, samples: pd.DataFrame) -> dict[str, str]:
     if samples.empty:
         return {}
     return curve_units(
-        analysis_declarations(campaign_dir / "runs" / str(samples["run_id"].iloc[0]))
+        analysis_declarations(RunDir.of(campaign_dir, str(samples["run_id"].iloc[0])).path)
     )
 
 
@@ -510,12 +511,12 @@ def _build_report(
     files = _write_measure(primary, results)
     units = _curve_units(campaign_dir, samples)
     for run_id, curve in curves.items():
-        write_curve(campaign_dir / "runs" / run_id, curve, units)
+        write_curve(RunDir.of(campaign_dir, run_id).path, curve, units)
     write_bytes(results / CURVES_ARCHIVE, curves_archive(samples, curves, units))
     files.append(results / CURVES_ARCHIVE)
     for run_id, run_state in states.items():
         if "error" not in run_state:
-            write_state(campaign_dir / "runs" / run_id, run_state)
+            write_state(RunDir.of(campaign_dir, run_id).path, run_state)
     basis = next((str(v.get("porosity_basis")) for v in states.values() if "error" not in v), "-")
     write_csv(state, results / "state.csv")
     write_text(results / "state.md", state_markdown(state, basis))

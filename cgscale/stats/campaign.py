@@ -46,7 +46,8 @@ import pandas as pd
 
 from cgscale.deck.expressions import ExpressionError, evaluate
 from cgscale.errors import CgscaleError
-from cgscale.layout import RUNS_DIR, load_record, load_statepoint, run_path
+from cgscale.fileio import read_json_object
+from cgscale.layout import RUNS_DIR, RunDir, load_statepoint, run_path
 from cgscale.scaling.rules import get_rule
 from cgscale.stats.curve import (
     MeasureSpec,
@@ -272,8 +273,9 @@ def discover_runs(campaign_dir: Path, index: dict[str, Any]) -> tuple[list[RunEn
             continue
         statepoint = load_statepoint(run_dir, StatsError) or {}
         n_particles = statepoint.get("n_particles")
-        done = load_record(run_dir, "DONE.json", StatsError)
-        if done is not None:
+        status, record = RunDir(run_dir).record(lambda path: read_json_object(path, StatsError))
+        if status == "done":
+            done = record or {}
             wall = done.get("wall_s")
             steps = done.get("steps")
             entries.append(
@@ -286,14 +288,11 @@ def discover_runs(campaign_dir: Path, index: dict[str, Any]) -> tuple[list[RunEn
                 )
             )
             continue
-        for name, status in (("FAILED.json", "failed"), ("INTERRUPTED.json", "interrupted")):
-            record = load_record(run_dir, name, StatsError)
-            if record is not None:
-                reason = " ".join(str(record.get("reason") or status).split())
-                entries.append(RunEntry(**base, status=status, reason=reason))
-                break
+        if status is not None and record is not None:
+            reason = " ".join(str(record.get("reason") or status).split())
+            entries.append(RunEntry(**base, status=status, reason=reason))
         else:
-            entries.append(RunEntry(**base, status="pending", reason="no DONE.json"))
+            entries.append(RunEntry(**base, status="pending", reason=f"no {RunDir.DONE}"))
     extra = (
         sorted(p.name for p in runs_dir.iterdir() if p.is_dir() and p.name not in planned)
         if runs_dir.is_dir()
@@ -311,7 +310,7 @@ _PREFETCH_LOCK = threading.Lock()
 
 def _done_key(run_dir: Path) -> tuple[str, int, int] | None:
     try:
-        stat = (run_dir / "DONE.json").stat()
+        stat = (run_dir / RunDir.DONE).stat()
     except OSError:
         return None
     return str(run_dir.resolve()), stat.st_mtime_ns, stat.st_size

@@ -34,16 +34,16 @@ import pandas as pd
 from cgscale.deck.expressions import ExpressionError, evaluate
 from cgscale.errors import CgscaleError
 from cgscale.fileio import write_text_atomic
-from cgscale.layout import STATEPOINT, load_statepoint
+from cgscale.layout import STATEPOINT, RunDir, load_statepoint
 from cgscale.parse import read_log
 from cgscale.parse.dump import read_dump_local
 from cgscale.parse.log import BOUNDARY_COLUMN, iter_markers
 from cgscale.stats.columns import curve_units, with_units, without_units
 from cgscale.stats.errors import StatsError
 
-CURVE_FILE = "curve.csv"
-LOG_FILE = "log.liggghts"
-SCREEN_FILE = "screen.txt"
+CURVE_FILE = RunDir.CURVE
+LOG_FILE = RunDir.LOG
+SCREEN_FILE = RunDir.SCREEN
 STATEPOINT_FILE = STATEPOINT
 
 #: Fewest points a gradient is fitted to.

@@ -40,7 +40,7 @@ from typing import Any
 from cgscale import __version__
 from cgscale.fileio import batched_sync, replace_dir, staging_dir
 from cgscale.fileio import write_text_atomic as write_text
-from cgscale.layout import RUNS_DIR, STATEPOINT
+from cgscale.layout import RUNS_DIR, STATEPOINT, RunDir
 from cgscale.stats.entries import RunEntry, load_index
 
 RESULTS_DIR = "results"
@@ -72,7 +72,7 @@ class ReportSummary:
 #: ``results/inputs.json``: the hash of what the results were built from, and the summary
 INPUTS_FILE = "inputs.json"
 #: the files of a run directory the report itself writes (not inputs of the report)
-REPORT_WRITES = frozenset({"curve.csv", "state.json"})
+REPORT_WRITES = frozenset({RunDir.CURVE, RunDir.STATE})
 
 
 @functools.lru_cache(maxsize=1)
@@ -99,7 +99,7 @@ def report_inputs_key(campaign_dir: Path, options: dict[str, Any]) -> str:
     runs = campaign_dir / RUNS_DIR
     for run in index.get("runs") or []:
         run_dir = runs / str(run.get("run_id"))
-        for name in (STATEPOINT_FILE, "DONE.json", "FAILED.json", "INTERRUPTED.json"):
+        for name in (STATEPOINT_FILE, *RunDir.RECORDS):
             path = run_dir / name
             digest.update(f"{run.get('run_id')}/{name}:".encode())
             if path.is_file():
@@ -123,7 +123,7 @@ def _cached(final: Path, key: str) -> ReportSummary | None:
         return None
     files = [final / str(name) for name in record.get("files") or ()]
     runs = final.parent / RUNS_DIR
-    written = [runs / str(r) / "curve.csv" for r in record.get("used") or ()]
+    written = [runs / str(r) / RunDir.CURVE for r in record.get("used") or ()]
     if not files or not all(p.is_file() for p in (*files, *written)):
         return None
     return ReportSummary(

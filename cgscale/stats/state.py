@@ -33,15 +33,16 @@ import pandas as pd
 
 from cgscale.deck.expressions import ExpressionError, evaluate
 from cgscale.fileio import write_text_atomic
+from cgscale.layout import RunDir
 from cgscale.parse import read_log
 from cgscale.parse.dump import read_dump, read_dump_local
 from cgscale.parse.log import BOUNDARY_COLUMN, iter_markers
 from cgscale.stats.curve import STATEPOINT_FILE, read_statepoint
 from cgscale.stats.errors import StatsError
 
-STATE_FILE = "state.json"
-LOG_FILE = "log.liggghts"
-SCREEN_FILE = "screen.txt"
+STATE_FILE = RunDir.STATE
+LOG_FILE = RunDir.LOG
+SCREEN_FILE = RunDir.SCREEN
 #: The sides of a cell, in the order of its rectangle (x0, x1, y0, y1).
 SIDES = ("xlo", "xhi", "ylo", "yhi")
 #: Columns of the sample state every template's state gives (``samples.csv``).

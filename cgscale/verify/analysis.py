@@ -12,6 +12,7 @@ from pathlib import Path
 from cgscale.deck.schema import MeasureDecl
 from cgscale.errors import CgscaleError
 from cgscale.expand import template_of
+from cgscale.layout import RunDir
 from cgscale.parse import read_log
 from cgscale.scaling.rules import get_rule
 from cgscale.spec.models import CampaignSpec
@@ -71,7 +72,7 @@ def _compare_pair(
         log_1 = read_log(ref.run_dir / LOG_FILE)
         log_h = read_log(twin.run_dir / LOG_FILE)
         template = template_of(spec)
-        reference = json.loads((ref.run_dir / "statepoint.json").read_text(encoding="utf-8"))
+        reference = json.loads((ref.run_dir / RunDir.STATEPOINT).read_text(encoding="utf-8"))
         parameters = dict(reference["statepoint"]["parameters"])
         columns = check_columns(log_1, template, ref.run_dir / LOG_FILE, parameters)
         check_columns(log_h, template, twin.run_dir / LOG_FILE)

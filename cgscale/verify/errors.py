@@ -5,6 +5,7 @@ from __future__ import annotations
 import math
 
 from cgscale.errors import CgscaleError, PathProblem
+from cgscale.layout import RunDir
 
 DEFAULT_TOLERANCE = 0.1
 #: Criterion (a): largest relative thermo deviation of an exact twin in the growth phase.
@@ -16,7 +17,7 @@ GROWTH_PHASE = 1
 HORIZON_STEPS = 2500
 SUFFIX = "-verify"
 RESULT_FILE = "verify.json"
-LOG_FILE = "log.liggghts"
+LOG_FILE = RunDir.LOG
 
 
 class VerifyError(PathProblem, ValueError):

@@ -11,7 +11,7 @@ from datetime import UTC, datetime
 from pathlib import Path
 
 from cgscale.dispatch.errors import DispatchError, SlurmError
-from cgscale.dispatch.run_one import DONE, STATEPOINT
+from cgscale.dispatch.run_one import DONE
 from cgscale.dispatch.slurm.ledger import (
     JOBS_FILE,
     append_job,
@@ -38,6 +38,7 @@ from cgscale.dispatch.slurm.states import (
     tail,
 )
 from cgscale.fileio import write_text_atomic
+from cgscale.layout import RunDir
 
 DEFAULT_ARRAY_LIMIT = 1000
 _JOB_ID = re.compile(r"^(\d+)(?:;(\S+))?$")
@@ -112,7 +113,7 @@ def campaign_execution(campaign_dir: Path, run_ids: Iterable[str]) -> Execution:
     """The largest ``mpi_ranks`` and ``timeout_s`` in the runs' ``statepoint.json``."""
     ranks, timeout = 1, None
     for run_id in run_ids:
-        path = Path(campaign_dir) / "runs" / run_id / STATEPOINT
+        path = RunDir.of(campaign_dir, run_id).statepoint
         try:
             settings = json.loads(path.read_text(encoding="utf-8")).get("execution") or {}
         except FileNotFoundError:
