@@ -142,11 +142,26 @@ def test_modified_interaction_force_proportional_to_radius() -> None:
 def test_every_rule_has_a_citation_and_reading() -> None:
     names = rule_names()
     assert {"exact", "spa", "sakai_cgm", "dimensionless", "bierwisch"} <= set(names)
-    assert "modified_interaction" in names
+    assert "modified_interaction" in names and "liggghts_pfm" in names
     for name in names:
         rule = get_rule(name)
         assert len(rule.citation) > 40 and "paper" in rule.citation, name
         assert rule.reading, name
+
+
+def test_liggghts_pfm_is_the_exact_laws_with_gravity_and_kt_unscaled() -> None:
+    """What LIGGGHTS-PFM's coarsegraining does (radii times cg, material kept, Hertz with no
+    cg factor; fix gravity and hooke/stiffness's kt untouched), as exponents of h."""
+    pfm, exact = get_rule("liggghts_pfm"), get_rule("exact")
+    assert pfm.factor("contact_force", 3.0) == pytest.approx(9.0)  # h^2 at equal strain
+    assert pfm.factor("normal_stiffness", 3.0) == pytest.approx(3.0)  # src: k_n = cg kn
+    assert pfm.factor("damping_coefficient", 3.0) == pytest.approx(9.0)  # cg^2 gamma_n,abs
+    assert pfm.factor("gravity", 3.0) == 1.0 and exact.factor("gravity", 3.0) == pytest.approx(
+        1 / 3
+    )
+    assert pfm.factor("tangential_stiffness", 3.0) == 1.0
+    for same in ("length", "time", "density", "stress", "youngs_modulus", "mass", "time_step"):
+        assert pfm.factor(same, 3.0) == pytest.approx(exact.factor(same, 3.0)), same
 
 
 def test_unknown_rule_suggests() -> None:
