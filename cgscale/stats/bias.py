@@ -34,10 +34,9 @@ from typing import Any
 
 import numpy as np
 import pandas as pd
-from scipy import stats as sps
 
-from cgscale.stats.bias_model import MODEL_COLUMNS, Study, fit_models, slope_bound
-from cgscale.stats.campaign import CONFIDENCE, Settings, is_reference, reference_means
+from cgscale.stats.bias_model import MODEL_COLUMNS, Study, fit_models, slope_bound, t_quantile
+from cgscale.stats.campaign import Settings, is_reference, reference_means
 from cgscale.stats.curve import number_or_dash
 from cgscale.stats.precision import bootstrap_ci
 
@@ -74,10 +73,6 @@ HMAX_COLUMNS = (
     "h_tested_max",
     "extrapolated",
 )
-
-
-def _t(df: float) -> float:
-    return float(sps.t.ppf(0.5 + CONFIDENCE / 2.0, df)) if df >= 1 else math.nan
 
 
 def signed_errors(samples: pd.DataFrame, settings: Settings) -> pd.Series:
@@ -117,7 +112,8 @@ def bias_table(samples: pd.DataFrame, settings: Settings) -> pd.DataFrame:
             row["bias"] = bias
         if n > 1:
             se = float(values.std(ddof=1) / math.sqrt(n))
-            row.update(bias_se=se, bias_lo=bias - _t(n - 1) * se, bias_hi=bias + _t(n - 1) * se)
+            t = t_quantile(n - 1)
+            row.update(bias_se=se, bias_lo=bias - t * se, bias_hi=bias + t * se)
             if n >= BOOTSTRAP_MIN:
                 row["bias_boot_lo"], row["bias_boot_hi"] = bootstrap_ci(values, rule, float(h), 0)
             ratio = 1.0 + values
@@ -129,8 +125,8 @@ def bias_table(samples: pd.DataFrame, settings: Settings) -> pd.DataFrame:
                 df = (v_h + v_1) ** 2 / (v_h**2 / (n - 1) + v_1**2 / (n1 - 1))
                 row.update(
                     bias_se_total=total,
-                    bias_total_lo=bias - _t(df) * total,
-                    bias_total_hi=bias + _t(df) * total,
+                    bias_total_lo=bias - t_quantile(df) * total,
+                    bias_total_hi=bias + t_quantile(df) * total,
                 )
         rows.append(row)
     frame = pd.DataFrame(rows, columns=list(BIAS_COLUMNS))

@@ -13,6 +13,7 @@ import numpy as np
 import pandas as pd
 from scipy import stats as sps
 
+from cgscale.stats.bias_model import t_quantile
 from cgscale.stats.campaign import (
     BOOTSTRAP_RESAMPLES,
     BOOTSTRAP_SEED,
@@ -61,7 +62,7 @@ def trend(points_h: np.ndarray, points_err: np.ndarray) -> dict[str, float]:
     }
     dof = points_h.size - 2
     if dof >= 1:
-        t = float(sps.t.ppf(0.5 + CONFIDENCE / 2.0, dof))
+        t = t_quantile(dof)
         out["slope_se"] = float(fit.stderr)
         out["slope_lo"] = float(fit.slope - t * fit.stderr)
         out["slope_hi"] = float(fit.slope + t * fit.stderr)
