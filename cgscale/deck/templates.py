@@ -359,9 +359,7 @@ def _load(path: Path, digest: str, source: str) -> Template:
         verify=_with_phase(reader.mapping(raw.get("verify"), "verify"), phases, reader, "verify"),
         content_hash=digest,
         deck=deck,
-        completion={
-            str(k): str(v) for k, v in reader.mapping(raw.get("completion"), "completion").items()
-        },
+        completion=_completion(raw, reader),
         outputs=tuple(str(v) for v in raw.get("outputs") or ()),
         prepare=_prepare_section(raw.get("prepare"), path, reader),
         functions=functions,
@@ -370,6 +368,21 @@ def _load(path: Path, digest: str, source: str) -> Template:
     check_names(template, reader)
     check_dimensions(template, reader)
     return template
+
+
+def _completion(raw: dict[str, Any], reader: Reader) -> dict[str, str]:
+    """``completion:`` as written; its start marker and length key, when it gives none, are
+    those of ``curve.start`` (the measured phase's start marker and its length field)."""
+    completion = {
+        str(k): str(v) for k, v in reader.mapping(raw.get("completion"), "completion").items()
+    }
+    if completion:
+        start = reader.mapping(reader.mapping(raw.get("curve"), "curve").get("start"), "curve")
+        if "start_marker" not in completion and start.get("marker"):
+            completion["start_marker"] = str(start["marker"])
+        if "length_key" not in completion and start.get("steps"):
+            completion["length_key"] = str(start["steps"])
+    return completion
 
 
 PREPARE_KEYS = {"deck", "state", "marker", "inputs"}

@@ -42,8 +42,10 @@ class Completion:
     """When a run counts as complete: its end marker, and the start marker that sets its length."""
 
     marker: str
-    start_marker: str = "loading_start"
-    length_key: str = "n_load"
+    start_marker: str | None = None
+    """The marker whose ``step`` and ``length_key`` fields give the step ``marker`` must be at
+    (a template's ``curve.start``: its measured phase's start and length); None: no check."""
+    length_key: str | None = None
     failure: str = "run_failed"
     """The event of a marker by which the deck says why it stopped short (its text after
     the event is the run's reason): ``CGSCALE run_failed porosity_unreachable: ...``."""

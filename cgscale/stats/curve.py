@@ -260,8 +260,8 @@ def build_curve(run_dir: str | Path) -> pd.DataFrame:
     record = read_statepoint(run_dir)
     decl = analysis_declarations(run_dir, record)["curve"]
     params = dict((record.get("statepoint") or {}).get("parameters") or {})
-    start, n_load = _loading_marker(run_dir, dict(decl.get("start") or {}))
-    end = start + n_load
+    start, length = _loading_marker(run_dir, dict(decl.get("start") or {}))
+    end = start + length
     columns = {str(k): str(v) for k, v in dict(decl.get("columns") or {}).items()}
     x_name = str(decl.get("x", "strain"))
     phase_column = str(decl.get("phase_column", "phase"))

@@ -48,7 +48,13 @@ def test_render_layout(tmp_path: Path) -> None:
     record = json.loads((run / "statepoint.json").read_text())
     assert record["run_id"] == run.name
     assert record["deck"] == "in.biaxial2d"
-    assert record["completion"] == {"marker": "loading_done", "failure": "run_failed"}
+    # the start and length the run's end is checked against: the template's curve.start
+    assert record["completion"] == {
+        "marker": "loading_done",
+        "failure": "run_failed",
+        "start_marker": "loading_start",
+        "length_key": "n_load",
+    }
     assert record["statepoint"]["template"] == "biaxial2d"
     assert record["inertial_number"] < 1e-3 and record["quasi_static"] is True
     atoms = _atoms(run / "particles.data")

@@ -67,7 +67,11 @@ def make_run_dir(root: Path, deck_text: str, *, completion: bool = True, name: s
     (run_dir / "in.tiny").write_text(deck_text, encoding="utf-8")
     statepoint: dict = {"run_id": f"id-{name}", "deck": "in.tiny"}
     if completion:
-        statepoint["completion"] = {"marker": "loading_done"}
+        statepoint["completion"] = {
+            "marker": "loading_done",
+            "start_marker": "loading_start",
+            "length_key": "n_load",
+        }
     (run_dir / "statepoint.json").write_text(json.dumps(statepoint), encoding="utf-8")
     return run_dir
 
@@ -215,6 +219,19 @@ def test_run_shorter_than_n_load_failed(tmp_path: Path) -> None:
     assert outcome.reason == (
         "incomplete: loading_done at step 125, expected loading_start step 50 + n_load 100 = 150"
     )
+
+
+@pytest.mark.liggghts
+def test_the_length_is_checked_only_against_the_named_start_marker(tmp_path: Path) -> None:
+    """cgscale assumes no marker of its own: a completion without a start marker checks the
+    end marker alone (the same short run as above is then done)."""
+    need_liggghts()
+    run_dir = make_run_dir(tmp_path, tiny_deck(n_load=100, n_run=75))
+    record = json.loads((run_dir / "statepoint.json").read_text())
+    record["completion"] = {"marker": "loading_done"}
+    (run_dir / "statepoint.json").write_text(json.dumps(record))
+    outcome = run_one(run_dir)
+    assert outcome.status == "done", outcome.reason
 
 
 @pytest.mark.liggghts
