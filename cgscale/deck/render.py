@@ -36,6 +36,7 @@ from cgscale.fileio import batched_sync, write_text_atomic
 from cgscale.layout import RUNS_DIR, RunDir, run_path, write_index, write_statepoint
 from cgscale.scaling.engine import Mode
 from cgscale.scaling.rules import get_rule
+from cgscale.seeds import liggghts_seed
 from cgscale.spec.models import CampaignSpec
 
 if TYPE_CHECKING:
@@ -146,6 +147,9 @@ def render_context(
             "seed": plan.seed,
             "liggghts_seed": plan.liggghts_seed,
             "packing_seed": plan.packing_seed,
+            # one prime per purpose, for decks that need several distinct LIGGGHTS seeds
+            # (insert/pack, its particle distribution and templates must differ)
+            "prime_seed": functools.partial(liggghts_seed, spec.campaign_seed, plan.seed),
         },
         "particles": particles,
     }

@@ -115,7 +115,7 @@ def load_spec(run_dir: Path) -> RunSpec:
     raw = data.get("completion")
     if raw not in (None, {}):  # absent, null or {}: a clean exit is enough
         if not isinstance(raw, dict) or not isinstance(raw.get("marker"), str) or not raw["marker"]:
-            raise RunDirError(path, 'completion: must be an object like {"marker": "loading_done"}')
+            raise RunDirError(path, 'completion: must be an object like {"marker": "run_done"}')
         extra = set(raw) - {"marker", "start_marker", "length_key", "failure"}
         if extra:
             raise RunDirError(

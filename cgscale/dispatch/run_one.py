@@ -2,10 +2,10 @@
 
 Contract of a run directory (written by the render stage): ``statepoint.json`` is a JSON object
 with at least ``run_id`` and ``deck`` (the deck's file name in the directory), next to the deck
-and its input files. Optional ``"completion": {"marker": "loading_done", "start_marker":
-"loading_start", "length_key": "n_load"}`` makes the run complete only if ``CGSCALE
-loading_done step=E`` is on the screen and, when an earlier ``CGSCALE loading_start step=S
-n_load=N`` exists, ``E == S + N`` (the names are the template's: its ``completion``, the
+and its input files. Optional ``"completion": {"marker": "phase_done", "start_marker":
+"phase_start", "length_key": "n_steps"}`` makes the run complete only if ``CGSCALE
+phase_done step=E`` is on the screen and, when an earlier ``CGSCALE phase_start step=S
+n_steps=N`` exists, ``E == S + N`` (the names are the template's: its ``completion``, the
 start and length defaulting to its ``curve.start``); a marker
 ``CGSCALE run_failed <reason>`` (the event is ``completion.failure``) is the deck's own reason
 for stopping short and becomes the run's. Without ``completion`` a clean exit without any

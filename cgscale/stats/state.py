@@ -1,8 +1,8 @@
 """The state a sample is tested in: porosities, coordination, overlaps, stresses, steps.
 
 Computed for every done run from its own files, as the template's ``state:`` declaration
-(copied into ``statepoint.json``) says, at the step of a marker (``loading_start`` for the
-biaxial tests):
+(copied into ``statepoint.json``) says, at the step of a marker (the start of the biaxial
+tests' loading):
 
 - **porosity**, 1 - (solid area) / (area), of the *cell* (the rectangle the marker's fields
   give: for the biaxial test the wall-to-wall sample) and of its *bulk*, the cell less a

@@ -318,7 +318,7 @@ def test_a_copied_renamed_edited_template_runs_by_relative_path(tmp_path: Path) 
 def test_the_core_names_no_template() -> None:
     """No module of cgscale/ names a template or one of its parameters: deck knowledge lives
     in the template folders."""
-    needles = ("biaxial2d", "s_left", "fn_mean", "confining_stress")
+    needles = ("biaxial2d", "s_left", "fn_mean", "confining_stress", "loading_start", "n_load")
     offenders = [
         f"{path.relative_to(ROOT)}: {needle}"
         for path in sorted((ROOT / "cgscale").rglob("*.py"))
