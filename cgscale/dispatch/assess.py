@@ -5,6 +5,7 @@ Every problem is one sentence; the first (most decisive) becomes the run's reaso
 
 from __future__ import annotations
 
+import re
 import signal
 import warnings
 from collections import deque
@@ -28,6 +29,8 @@ from cgscale.dispatch.records import (
 from cgscale.parse import BOUNDARY_COLUMN, RUN_COLUMN, Marker, ParseError, parse_marker, read_log
 from cgscale.parse.errors import TruncatedLineWarning
 
+_LOOP_RE = re.compile(r"^Loop time of \S+ on \d+ procs for \d+ steps with (\d+) atoms")
+
 # ------------------------------------------------------------------ judging the output
 
 
@@ -38,6 +41,8 @@ class _TextScan:
     mpi_abort: str | None = None
     mpi_signal: int | None = None
     version: str | None = None
+    atoms: int | None = None
+    """The particles of the last ``run`` (its ``Loop time ... with N atoms`` line)."""
     last_line: str | None = None
     markers: list[Marker] = field(default_factory=list)
     tail: deque[str] = field(default_factory=lambda: deque(maxlen=SCREEN_TAIL_LINES))
@@ -60,6 +65,10 @@ def _scan_text(path: Path) -> _TextScan:
                 match = _VERSION_RE.match(stripped)
                 if match:
                     scan.version = match.group(1).strip()
+            if stripped.startswith("Loop time of "):
+                match = _LOOP_RE.match(stripped)
+                if match:
+                    scan.atoms = int(match.group(1))
             if scan.first_error is None and stripped.startswith("ERROR"):
                 scan.first_error = stripped
             if scan.lost_atoms is None and "Lost atoms" in stripped:

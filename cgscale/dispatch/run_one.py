@@ -531,6 +531,7 @@ def _record_fields(
         "steps": steps,
         "n_thermo_rows": len(df),
         "liggghts_version": screen.version,
+        "atoms": screen.atoms,
         **deck,
         "started": ex.started,
         "finished": ex.finished,

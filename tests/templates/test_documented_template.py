@@ -64,4 +64,7 @@ def test_a_template_from_the_documentation_runs_at_two_scale_factors(tmp_path: P
         screen = (root / "runs" / row.run_id / "screen.txt").read_text()
         inserted = int(re.findall(r"^\s*\d+\s+\d\s+\S+\s+(\d+)\s", screen, flags=re.M)[-1])
         assert (800 < inserted < 1600) if row.h == 1 else (100 < inserted < 200), inserted
+        # ... and the run's record and the samples count them (no packing of cgscale's)
+        done = json.loads((root / "runs" / row.run_id / "DONE.json").read_text())
+        assert done["atoms"] == inserted == row.n_particles
     assert (root / "results" / "index.html").is_file()
