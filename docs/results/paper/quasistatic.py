@@ -283,8 +283,6 @@ def main() -> None:
     versus = versus_dynamic(quasi, dynamic, factors)
     versus.to_csv(HERE / "versus_dynamic.csv", index=False, float_format="%.6g")
     sq, sd = slope_of(HERE), slope_of(DYNAMIC)
-    difference = sd["slope"] - sq["slope"]
-    se = math.hypot(sd["slope_se"], sq["slope_se"])
     lines = [
         "# The dynamic study (0.025 1/s, window [0, 0.1 %]) against the quasi-static one",
         "",
@@ -314,12 +312,19 @@ def main() -> None:
     lines += [
         "",
         "Slope of e = a (h - 1) (the h = 1 reference's uncertainty counted, `summary.json`):",
-        f"quasi-static {sq['slope']:+.4f} [{sq['slope_lo']:+.4f}, {sq['slope_hi']:+.4f}], "
-        f"dynamic {sd['slope']:+.4f} [{sd['slope_lo']:+.4f}, {sd['slope_hi']:+.4f}]; "
-        f"dynamic - quasi-static {difference:+.4f} "
-        f"[{difference - 1.96 * se:+.4f}, {difference + 1.96 * se:+.4f}] (normal, independent "
-        f"studies), smallest detectable {smallest_detectable(se):.4f}.",
     ]
+    if any(x.get(k) is None for x in (sq, sd) for k in ("slope", "slope_se")):
+        lines.append("not computed: a study has no slope (no h > 1 samples).")
+    else:
+        difference = sd["slope"] - sq["slope"]
+        se = math.hypot(sd["slope_se"], sq["slope_se"])
+        lines.append(
+            f"quasi-static {sq['slope']:+.4f} [{sq['slope_lo']:+.4f}, {sq['slope_hi']:+.4f}], "
+            f"dynamic {sd['slope']:+.4f} [{sd['slope_lo']:+.4f}, {sd['slope_hi']:+.4f}]; "
+            f"dynamic - quasi-static {difference:+.4f} "
+            f"[{difference - 1.96 * se:+.4f}, {difference + 1.96 * se:+.4f}] (normal, "
+            f"independent studies), smallest detectable {smallest_detectable(se):.4f}."
+        )
     (HERE / "versus_dynamic.md").write_text("\n".join(lines) + "\n", encoding="utf-8")
 
 
