@@ -84,6 +84,9 @@ class StateSection(_Strict):
     window_values: dict[str, Expr] = {}
     steps: dict[str, Expr] = {}
     basis: str | None = None
+    porosity: str | None = None
+    """A function of the template's ``derive.py``, ``f(particles, cell, bulk, walls)`` ->
+    ``{"porosity_global", "porosity_bulk"}``; without one the built-in discs in a rectangle."""
 
 
 # ---------------------------------------------------------------- the others
@@ -158,6 +161,32 @@ def check_section(reader: Reader, name: str, raw: dict[str, Any]) -> None:
     if not raw:
         return
     _validate(reader, name, MODELS[name], raw)
+
+
+#: the functions a template's ``derive.py`` may bring for cgscale to call, by the entry
+#: that names them, and the parameters each takes
+HOOKS: dict[str, tuple[str, ...]] = {
+    "state.porosity": ("particles", "cell", "bulk", "walls"),
+}
+
+
+def check_hooks(reader: Reader, state: dict[str, Any], functions: dict[str, Any]) -> None:
+    """Every function a section names exists in ``derive.py`` and takes what cgscale passes."""
+    import inspect
+
+    for entry, params in HOOKS.items():
+        name = state.get(entry.split(".", 1)[1])
+        if not name:
+            continue
+        if name not in functions:
+            known = ", ".join(sorted(functions)) or "none"
+            raise reader.fail(entry, f"{name!r} is not a function of derive.py (it has: {known})")
+        try:
+            inspect.signature(functions[name]).bind(*params)
+        except TypeError:
+            raise reader.fail(
+                entry, f"{name}() must take {len(params)} arguments ({', '.join(params)})"
+            ) from None
 
 
 def check_thermo(reader: Reader, raw: dict[str, dict[str, Any]]) -> None:

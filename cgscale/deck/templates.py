@@ -52,7 +52,13 @@ from cgscale.deck.schema import (
     SectionDecl,
     check_names,
 )
-from cgscale.deck.sections import MODELS, check_phases, check_section, check_thermo
+from cgscale.deck.sections import (
+    MODELS,
+    check_hooks,
+    check_phases,
+    check_section,
+    check_thermo,
+)
 from cgscale.errors import TemplateError, UnknownNameError
 from cgscale.fileio import FAST_LOADER
 from cgscale.scaling.engine import ParameterDecl
@@ -367,6 +373,7 @@ def _load(path: Path, digest: str, source: str) -> Template:
     )
     check_names(template, reader)
     check_dimensions(template, reader)
+    check_hooks(reader, template.state, template.functions)
     return template
 
 

@@ -43,8 +43,9 @@ from cgscale.stats.errors import StatsError
 STATE_FILE = RunDir.STATE
 LOG_FILE = RunDir.LOG
 SCREEN_FILE = RunDir.SCREEN
-#: The sides of a cell, in the order of its rectangle (x0, x1, y0, y1).
-SIDES = ("xlo", "xhi", "ylo", "yhi")
+#: The sides of a cell, in the order of its box (x0, x1, y0, y1[, z0, z1]).
+CELL_SIDES = ("xlo", "xhi", "ylo", "yhi", "zlo", "zhi")
+SIDES = CELL_SIDES[:4]
 #: Columns of the sample state every template's state gives (``samples.csv``).
 STATE_COLUMNS = (
     "porosity",
@@ -192,6 +193,69 @@ def _thermo_row(log: pd.DataFrame, step: int) -> pd.Series | None:
     return rows.iloc[-1]
 
 
+def _porosities(
+    run_dir: Path,
+    record: dict[str, Any],
+    particles: pd.DataFrame,
+    cell: tuple[float, ...],
+    bulk: tuple[float, ...],
+    walls: set[str],
+) -> dict[str, float]:
+    """``porosity_global`` (the cell) and ``porosity_bulk``: by the template's own function
+    when its ``state.porosity`` names one (``derive.py``: ``f(particles, cell, bulk, walls)``
+    with the dump's columns, the cell's and the bulk's bounds and the wall sides), else the
+    discs' exact areas in a rectangle (:func:`porosity`)."""
+    decl = record["state"]
+    name = decl.get("porosity")
+    if name:
+        function = _template_function(run_dir, record, str(name), "state.porosity")
+        try:
+            out = function(particles, list(cell), list(bulk), sorted(walls))
+            values = {k: float(out[k]) for k in ("porosity_global", "porosity_bulk")}
+        except Exception as exc:  # the template's code: any failure is its defect, one line
+            raise StatsError(
+                run_dir, f"state.porosity: {name}() failed: {type(exc).__name__}: {exc}"
+            ) from None
+        return values
+    if len(cell) != 4:
+        raise StatsError(
+            run_dir / STATEPOINT_FILE,
+            "state.cell has three dimensions: the template's state.porosity must name its "
+            "function (the built-in one measures discs in a rectangle)",
+        )
+    x = particles["x"].to_numpy(np.float64)
+    y = particles["y"].to_numpy(np.float64)
+    r = particles["radius"].to_numpy(np.float64)
+    periodic = (
+        "xlo" not in walls and "xhi" not in walls,
+        "ylo" not in walls and "yhi" not in walls,
+    )
+    rect, region = (cell[0], cell[1], cell[2], cell[3]), (bulk[0], bulk[1], bulk[2], bulk[3])
+    return {
+        "porosity_global": porosity(x, y, r, rect, rect, periodic),
+        "porosity_bulk": porosity(x, y, r, region, rect, periodic)
+        if region[1] > region[0] and region[3] > region[2]
+        else math.nan,
+    }
+
+
+def _template_function(run_dir: Path, record: dict[str, Any], name: str, entry: str) -> Any:
+    """The function ``name`` of the run's template (its folder, from ``statepoint.json``)."""
+    from cgscale.deck.templates import load_template_dir
+    from cgscale.errors import CgscaleError
+
+    path = record.get("template_path")
+    try:
+        template = load_template_dir(Path(str(path)), str(record.get("template_source", "path")))
+    except CgscaleError as exc:
+        raise StatsError(
+            run_dir / STATEPOINT_FILE, f"{entry} needs the template at {path}: {exc}"
+        ) from None
+    if name not in template.functions:
+        raise StatsError(run_dir / STATEPOINT_FILE, f"{entry}: the template has no {name}()")
+    return template.functions[name]
+
+
 def sample_state(run_dir: str | Path) -> dict[str, Any]:
     """The state of one finished run at its template's state marker (module docstring)."""
     run_dir = Path(run_dir)
@@ -207,7 +271,11 @@ def sample_state(run_dir: str | Path) -> dict[str, Any]:
     fields = markers[event]
     step = int(_number(fields, "step", run_dir / LOG_FILE))
     cell_keys = dict(decl.get("cell") or {})
-    cell = tuple(_number(fields, str(cell_keys[s]), run_dir / LOG_FILE) for s in SIDES)
+    sides = CELL_SIDES[: 6 if "zlo" in cell_keys or "zhi" in cell_keys else 4]
+    missing = [side for side in sides if side not in cell_keys]
+    if missing:
+        raise StatsError(run_dir / STATEPOINT_FILE, f"state.cell: no {', '.join(missing)}")
+    cell = tuple(_number(fields, str(cell_keys[s]), run_dir / LOG_FILE) for s in sides)
     walls = set(decl.get("walls") or ())
 
     particles = _frame_at(read_dump(run_dir / str(decl.get("particles", ""))), step)
@@ -215,29 +283,19 @@ def sample_state(run_dir: str | Path) -> dict[str, Any]:
         particles = next((f for _, f in read_dump(run_dir / str(decl["particles"]))), None)
     if particles is None or particles.empty:
         raise StatsError(run_dir / str(decl.get("particles")), "no particles in the dump")
-    x = particles["x"].to_numpy(np.float64)
-    y = particles["y"].to_numpy(np.float64)
     r = particles["radius"].to_numpy(np.float64)
     margin = float(decl.get("bulk_margin", 2.0)) * 2.0 * float(r.max())
-    bulk = (
-        cell[0] + (margin if "xlo" in walls else 0.0),
-        cell[1] - (margin if "xhi" in walls else 0.0),
-        cell[2] + (margin if "ylo" in walls else 0.0),
-        cell[3] - (margin if "yhi" in walls else 0.0),
-    )
-    periodic = (
-        "xlo" not in walls and "xhi" not in walls,
-        "ylo" not in walls and "yhi" not in walls,
+    # the bulk: the cell less the margin along every side that is a wall
+    bulk = tuple(
+        value + (margin if side in walls else 0.0) * (1.0 if side.endswith("lo") else -1.0)
+        for side, value in zip(sides, cell, strict=True)
     )
     state: dict[str, Any] = {
         "step": step,
         "n_particles": int(r.size),
         "cell": list(cell),
         "bulk_region": list(bulk),
-        "porosity_global": porosity(x, y, r, cell, cell, periodic),
-        "porosity_bulk": porosity(x, y, r, bulk, cell, periodic)
-        if bulk[1] > bulk[0] and bulk[3] > bulk[2]
-        else math.nan,
+        **_porosities(run_dir, record, particles, cell, bulk, walls),
     }
     basis = str(decl.get("basis", "bulk"))
     state["porosity_basis"] = basis

@@ -147,6 +147,15 @@ def test_an_edit_of_the_template_changes_the_run_ids(tmp_path: Path) -> None:
         (lambda t: t["verify"].update(measur="x"), "verify.measur: unknown key"),
         (lambda t: t["packing"]["radius"].update(maximum=1), "packing.radius.maximum: unknown"),
         (lambda t: t["phases"].update(loading="three"), "phases.loading: the value of"),
+        # a function a section names must be in derive.py and take what cgscale passes
+        (
+            lambda t: t["state"].update(porosity="nope"),
+            "state.porosity: 'nope' is not a function of derive.py",
+        ),
+        (
+            lambda t: t["state"].update(porosity="radius_mean"),
+            "state.porosity: radius_mean() must take 4 arguments (particles, cell, bulk, walls)",
+        ),
         # a parameter's expression must compute what the parameter is
         (
             lambda t: t["parameters"]["width"].update({"from": "sample.width * material.density"}),

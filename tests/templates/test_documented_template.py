@@ -29,7 +29,7 @@ def _blocks() -> dict[str, str]:
 
 
 def test_the_page_holds_the_whole_template() -> None:
-    assert set(_blocks()) == {"template.yaml", "in.settle.j2", "settle.yaml"}
+    assert set(_blocks()) == {"template.yaml", "in.settle.j2", "derive.py", "settle.yaml"}
 
 
 @pytest.mark.liggghts
@@ -40,6 +40,7 @@ def test_a_template_from_the_documentation_runs_at_two_scale_factors(tmp_path: P
     folder.mkdir()
     (folder / "template.yaml").write_text(blocks["template.yaml"])
     (folder / "in.settle.j2").write_text(blocks["in.settle.j2"])
+    (folder / "derive.py").write_text(blocks["derive.py"])
     campaign = tmp_path / "settle.yaml"
     campaign.write_text(blocks["settle.yaml"])
     shown = CliRunner().invoke(app, ["templates", "show", str(folder), "--json"])
@@ -67,4 +68,20 @@ def test_a_template_from_the_documentation_runs_at_two_scale_factors(tmp_path: P
         # ... and the run's record and the samples count them (no packing of cgscale's)
         done = json.loads((root / "runs" / row.run_id / "DONE.json").read_text())
         assert done["atoms"] == inserted == row.n_particles
+    # the state in 3D, by the template's own function, recomputed here from its dump
+    state = pd.read_csv(root / "results" / "samples.csv").set_index("run_id")
+    for run_id, row in state.iterrows():
+        dump = (root / "runs" / str(run_id) / "bed.dump").read_text().splitlines()
+        start = [line.strip() for line in dump].index("ITEM: ATOMS id x y z radius") + 1
+        spheres = np.array([[float(v) for v in line.split()] for line in dump[start:]])
+        x, y, z, r = spheres[:, 1], spheres[:, 2], spheres[:, 3], spheres[:, 4]
+        screen = (root / "runs" / str(run_id) / "screen.txt").read_text()
+        top = float(re.findall(r"CGSCALE settle_done .* zhi=(\S+)", screen)[-1])
+        assert top == pytest.approx(float((z + r).max()), abs=1e-6)  # the highest top
+        d = 2.0 * r.max()
+        inside = (x >= d) & (x <= 0.1 - d) & (y >= d) & (y <= 0.1 - d) & (z >= d) & (z <= top - d)
+        volume = (0.1 - 2 * d) ** 2 * (top - 2 * d)
+        expected = 1.0 - (4.0 / 3.0) * np.pi * (r[inside] ** 3).sum() / volume
+        assert row.porosity == pytest.approx(expected, rel=1e-6), run_id
+        assert 0.3 < row.porosity < 0.5 and row.coordination != row.coordination  # no contacts
     assert (root / "results" / "index.html").is_file()
