@@ -116,6 +116,8 @@ class CompletionSection(_Strict):
     start_marker: str | None = None
     length_key: str | None = None
     failure: str | None = None
+    particles_may_leave: bool = False
+    """The deck removes particles on purpose (a silo's outflow)."""
 
 
 class PackingRadius(_Strict):

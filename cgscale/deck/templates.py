@@ -381,7 +381,8 @@ def _completion(raw: dict[str, Any], reader: Reader) -> dict[str, str]:
     """``completion:`` as written; its start marker and length key, when it gives none, are
     those of ``curve.start`` (the measured phase's start marker and its length field)."""
     completion = {
-        str(k): str(v) for k, v in reader.mapping(raw.get("completion"), "completion").items()
+        str(k): (str(v).lower() if isinstance(v, bool) else str(v))
+        for k, v in reader.mapping(raw.get("completion"), "completion").items()
     }
     if completion:
         start = reader.mapping(reader.mapping(raw.get("curve"), "curve").get("start"), "curve")

@@ -42,7 +42,7 @@ class _TextScan:
     mpi_signal: int | None = None
     version: str | None = None
     atoms: int | None = None
-    """The particles of the last ``run`` (its ``Loop time ... with N atoms`` line)."""
+    """The most particles a ``run`` ended with (its ``Loop time ... with N atoms`` lines)."""
     last_line: str | None = None
     markers: list[Marker] = field(default_factory=list)
     tail: deque[str] = field(default_factory=lambda: deque(maxlen=SCREEN_TAIL_LINES))
@@ -67,8 +67,8 @@ def _scan_text(path: Path) -> _TextScan:
                     scan.version = match.group(1).strip()
             if stripped.startswith("Loop time of "):
                 match = _LOOP_RE.match(stripped)
-                if match:
-                    scan.atoms = int(match.group(1))
+                if match:  # the most the run had (a silo's outflow removes some)
+                    scan.atoms = max(scan.atoms or 0, int(match.group(1)))
             if scan.first_error is None and stripped.startswith("ERROR"):
                 scan.first_error = stripped
             if scan.lost_atoms is None and "Lost atoms" in stripped:
@@ -93,7 +93,9 @@ def _signal_name(number: int) -> str:
         return f"signal {number}"
 
 
-def _thermo_problems(df: pd.DataFrame, step_col: str | None) -> list[str]:
+def _thermo_problems(
+    df: pd.DataFrame, step_col: str | None, *, particles_may_leave: bool = False
+) -> list[str]:
     problems: list[str] = []
     columns = [c for c in df.columns if c not in (RUN_COLUMN, BOUNDARY_COLUMN)]
     if df.empty or not columns:
@@ -111,7 +113,7 @@ def _thermo_problems(df: pd.DataFrame, step_col: str | None) -> list[str]:
         word = "NaN" if np.isnan(values[i, j]) else f"{values[i, j]}"
         problems.append(f"{word} in thermo column {columns[j]!r} at {at(i)}")
     atoms_col = next((c for c in columns if c.lower() == "atoms"), None)
-    if atoms_col is not None:
+    if atoms_col is not None and not particles_may_leave:
         atoms = df[atoms_col].to_numpy(dtype=float)
         drops = np.flatnonzero(np.diff(atoms) < 0)
         if drops.size:
@@ -207,7 +209,8 @@ def _assess(
         except ParseError as exc:
             problems.append(f"unreadable thermo output: {exc}")
     step_col = next((c for c in df.columns if str(c).lower() == "step"), None)
-    problems.extend(_thermo_problems(df, step_col))
+    leave = spec.completion is not None and spec.completion.particles_may_leave
+    problems.extend(_thermo_problems(df, step_col, particles_may_leave=leave))
     lost_text = screen.lost_atoms or log.lost_atoms
     if lost_text is not None and not any(p.startswith("particles lost") for p in problems):
         problems.append(f"particles lost: {lost_text}")

@@ -49,6 +49,9 @@ class Completion:
     failure: str = "run_failed"
     """The event of a marker by which the deck says why it stopped short (its text after
     the event is the run's reason): ``CGSCALE run_failed porosity_unreachable: ...``."""
+    particles_may_leave: bool = False
+    """The deck removes particles on purpose (a silo's outflow): a falling particle count is
+    not a failure (LIGGGHTS' own "Lost atoms" error still is)."""
 
 
 @dataclass(frozen=True)
@@ -116,14 +119,24 @@ def load_spec(run_dir: Path) -> RunSpec:
     if raw not in (None, {}):  # absent, null or {}: a clean exit is enough
         if not isinstance(raw, dict) or not isinstance(raw.get("marker"), str) or not raw["marker"]:
             raise RunDirError(path, 'completion: must be an object like {"marker": "run_done"}')
-        extra = set(raw) - {"marker", "start_marker", "length_key", "failure"}
+        extra = set(raw) - {
+            "marker",
+            "start_marker",
+            "length_key",
+            "failure",
+            "particles_may_leave",
+        }
         if extra:
             raise RunDirError(
                 path,
                 f"completion: unknown key(s) {sorted(extra)}; valid: marker, "
-                "start_marker, length_key, failure",
+                "start_marker, length_key, failure, particles_may_leave",
             )
-        completion = Completion(**{k: str(v) for k, v in raw.items()})
+        leave = str(raw.get("particles_may_leave", "false")).lower() == "true"
+        completion = Completion(
+            **{k: str(v) for k, v in raw.items() if k != "particles_may_leave"},
+            particles_may_leave=leave,
+        )
     names: dict[str, tuple[str, ...]] = {}
     for key in ("inputs", "outputs"):
         value = data.get(key, [])

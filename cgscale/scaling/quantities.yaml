@@ -13,6 +13,7 @@ length:                  {unit: m, doc: any length (radii, domain, displacements
 time:                    {unit: s, doc: any duration}
 density:                 {unit: kg/m^3, doc: mass density of the particle material}
 mass:                    {unit: kg, plane: true, doc: particle mass}
+mass_flow_rate:          {unit: kg/s, plane: true, doc: mass passing a section per unit time (a silo's discharge rate)}
 velocity:                {unit: m/s, doc: translational velocity}
 angular_velocity:        {unit: 1/s, doc: rotational velocity}
 acceleration:            {unit: m/s^2, doc: translational acceleration}

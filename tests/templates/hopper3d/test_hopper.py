@@ -1,0 +1,76 @@
+"""hopper3d, the first gravity-driven template: a slot silo filled by LIGGGHTS, settled
+with its gate closed, discharged; run for real at h = 1 and 2 (two seeds), its discharge
+rate and settled state in samples.csv."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+import pytest
+import yaml
+from typer.testing import CliRunner
+
+from cgscale.cli import app
+from cgscale.stats.curve import read_curve
+from tests.conftest import need_liggghts
+
+CAMPAIGN = {
+    "campaign": "hop",
+    "template": "hopper3d",
+    "mode": "coarse_grain",
+    "rule": "exact",
+    "scale_factors": [1, 2],
+    "seeds": 2,
+    "silo": {"width": "0.1 m", "thickness": "0.03 m", "orifice": "0.04 m", "fill_height": "0.06 m"},
+    "particles": {"radius": "0.0025 m"},
+    "material": {"density": "2500 kg/m^3", "youngs_modulus": "10 MPa"},
+    "discharge": {"settle_time": "0.3 s", "duration": "0.3 s"},
+    # the rate's window: time since the opening, s
+    "analysis": {"strain_window": [0.1, 0.25], "sample_counts": [2]},
+    "execution": {"workers": 2, "timeout": "10 min"},
+}
+
+
+def test_the_template_is_listed_and_loads() -> None:
+    result = CliRunner().invoke(app, ["templates", "--json"])
+    assert result.exit_code == 0, result.output
+    assert "hopper3d" in [t["name"] for t in json.loads(result.stdout)["templates"]]
+    shown = json.loads(CliRunner().invoke(app, ["templates", "show", "hopper3d", "--json"]).stdout)
+    assert set(shown["measures"]) == {"discharge_rate", "bulk_density"}
+
+
+@pytest.mark.liggghts
+def test_a_small_silo_discharges_at_two_scale_factors(tmp_path: Path) -> None:
+    need_liggghts()
+    campaign = tmp_path / "hop.yaml"
+    campaign.write_text(yaml.safe_dump(CAMPAIGN, sort_keys=False))
+    result = CliRunner().invoke(app, ["run", str(campaign), "--out", str(tmp_path / "out")])
+    assert result.exit_code == 0, result.output
+    root = tmp_path / "out" / "hop"
+    samples = pd.read_csv(root / "results" / "samples.csv").set_index("run_id")
+    assert sorted(samples["h"]) == [1.0, 1.0, 2.0, 2.0]
+    for run_id, row in samples.iterrows():
+        curve = read_curve(root / "runs" / str(run_id)).dropna(subset=["discharged_mass"])
+        # the rate is the slope of the discharged mass over the window: steady flow
+        window = curve[curve.time_since_opening.between(0.1, 0.25)]
+        slope = np.polyfit(window.time_since_opening, window.discharged_mass, 1)[0]
+        assert row.gradient_kg_per_s == pytest.approx(slope, rel=1e-6)
+        assert row.r2 > 0.95 and 0.1 < row.gradient_kg_per_s < 2.0, row
+        # nothing had left before the opening, and mass only leaves
+        assert curve.discharged_mass.iloc[0] == pytest.approx(0.0, abs=1e-9)
+        assert (np.diff(curve.discharged_mass) >= -1e-9).all()
+        # the settled bed (state at the opening): a random packing of spheres
+        assert 0.33 < row.porosity < 0.47 and row.coordination > 3.0, row
+        # the particles: LIGGGHTS' count at the opening, about h^-3 as many at h = 2
+        done = json.loads((root / "runs" / str(run_id) / "DONE.json").read_text())
+        assert row.n_particles == done["atoms"] > (1000 if row.h == 1 else 90)
+    density = pd.read_csv(root / "results" / "measures" / "bulk_density" / "samples.csv")
+    # the bed's bulk density at the opening: about (1 - porosity) rho
+    assert (density.filter(like="gradient").iloc[:, 0].between(1200, 1800)).all()
+    # the orifice is 8 diameters wide at h = 1 and 4 at h = 2: coarse graining slows the
+    # discharge (Beverloo's empty annulus k d grows with d)
+    rates = samples.groupby("h")["gradient_kg_per_s"].mean()
+    assert rates[2.0] < rates[1.0]
