@@ -35,6 +35,11 @@ keys:
       restitution: {unit: "1", gt: 0, le: 1, default: 0.5}
       friction: {unit: "1", ge: 0, default: 0.5}
       wall_friction: {unit: "1", ge: 0, default: 0.5}
+      rolling_friction:
+        unit: "1"
+        ge: 0
+        default: 0.0
+        help: "rolling resistance coefficient (LIGGGHTS rolling_friction epsd2); 0: none"
   gravity:
     keys:
       g: {unit: m/s^2, gt: 0, default: 9.81}
@@ -68,6 +73,7 @@ parameters:
   restitution:  {quantity: restitution, level: particle, from: material.restitution}
   friction:     {quantity: friction, level: particle, from: material.friction}
   wall_friction: {quantity: friction, level: particle, from: material.wall_friction}
+  rolling_friction: {quantity: friction, level: particle, from: material.rolling_friction}
   g_kept:       {quantity: gravity, level: system, from: gravity.g, when: gravity.scaling == 'kept'}
   g_rule:       {quantity: gravity, level: particle, from: gravity.g, when: gravity.scaling == 'rule'}
   settle_time:  {quantity: time, level: system, from: discharge.settle_time}

@@ -74,3 +74,21 @@ def test_a_small_silo_discharges_at_two_scale_factors(tmp_path: Path) -> None:
     # discharge (Beverloo's empty annulus k d grows with d)
     rates = samples.groupby("h")["gradient_kg_per_s"].mean()
     assert rates[2.0] < rates[1.0]
+
+
+@pytest.mark.parametrize("rolling", [0.0, 0.2])
+def test_rolling_resistance_is_optional(tmp_path: Path, rolling: float) -> None:
+    """material.rolling_friction > 0 switches LIGGGHTS' epsd2 rolling model on, for every
+    contact (pair and walls); 0 leaves the contact law Hertz-Mindlin alone."""
+    raw = {**CAMPAIGN, "scale_factors": [1], "seeds": 1}
+    raw["material"] = {**CAMPAIGN["material"], "rolling_friction": rolling}
+    campaign = tmp_path / "hop.yaml"
+    campaign.write_text(yaml.safe_dump(raw, sort_keys=False))
+    result = CliRunner().invoke(app, ["render", str(campaign), "--out", str(tmp_path / "out")])
+    assert result.exit_code == 0, result.output
+    (deck,) = (tmp_path / "out" / "hop" / "runs").glob("*/in.hopper3d")
+    text = deck.read_text()
+    granular = [line for line in text.splitlines() if "model hertz tangential history" in line]
+    assert len(granular) == 7  # the pair style, four planes, the bottom with and without gate
+    assert all(("rolling_friction epsd2" in line) == (rolling > 0) for line in granular)
+    assert ("coefficientRollingFriction" in text) == (rolling > 0)
