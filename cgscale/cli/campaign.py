@@ -74,7 +74,7 @@ def _expand_table(spec: Any, plans: list[Any]) -> None:
             f"{p.factor:g}",
             str(p.seed),
             str(p.liggghts_seed),
-            str(p.n_particles),
+            str(p.n_particles) if p.n_particles else "-",  # LIGGGHTS inserts them: unknown
             f"{p.timestep:.4g}",
             str(p.planned_steps),
             "-" if p.inertial_number != p.inertial_number else f"{p.inertial_number:.2e}",
