@@ -83,6 +83,9 @@ class StateSection(_Strict):
     values: dict[str, Expr] = {}
     window_values: dict[str, Expr] = {}
     steps: dict[str, Expr] = {}
+    marker_values: dict[str, Expr] = {}
+    """Values read from the markers' fields (``discharge_done.clogged``), like ``steps``,
+    recorded with the state's ``values`` (``state.csv``: their mean, min and max per h)."""
     basis: str | None = None
     porosity: str | None = None
     """A function of the template's ``derive.py``, ``f(particles, cell, bulk, walls)`` ->

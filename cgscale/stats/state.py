@@ -350,6 +350,11 @@ def sample_state(run_dir: str | Path) -> dict[str, Any]:
         except ExpressionError:
             steps[str(name)] = math.nan
     state["steps"] = steps
+    for name, text in dict(decl.get("marker_values") or {}).items():
+        try:
+            values[str(name)] = float(evaluate(str(text), marker_scope))
+        except ExpressionError:
+            values[str(name)] = math.nan
     state["steps_preparation"] = steps.get("preparation", math.nan)
     state["steps_loading"] = steps.get("loading", math.nan)
     return state

@@ -91,6 +91,9 @@ steps:
   thermo: ceil_steps(duration / (200 * timestep))
   settle: ceil_steps(settle_time / (thermo * timestep)) * thermo
   discharge: ceil_steps(duration / (thermo * timestep)) * thermo
+  # the last fifth of the discharge tells a clogged slot from a flowing one
+  tail: ceil_steps(0.2 * discharge / thermo) * thermo
+  flow: discharge - tail
 
 run:
   timestep: timestep
@@ -130,6 +133,10 @@ state:                    # the settled bed, at the opening
   steps:
     preparation: opened.step
     loading: discharge_done.step - opened.step
+  marker_values:
+    # 1: the flow stopped with the silo not empty (the last fifth moved less than 0.1 % of
+    # the fill out, more than 5 % still in): a finding, recorded, not a failure
+    clogged: discharge_done.clogged
 
 measures:
   discharge_rate:

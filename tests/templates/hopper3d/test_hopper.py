@@ -74,6 +74,11 @@ def test_a_small_silo_discharges_at_two_scale_factors(tmp_path: Path) -> None:
     # discharge (Beverloo's empty annulus k d grows with d)
     rates = samples.groupby("h")["gradient_kg_per_s"].mean()
     assert rates[2.0] < rates[1.0]
+    # a clogged slot would be a finding of its own: the end marker's flag, counted per h in
+    # the state table (here every slot flows: 0 of 2 at each h)
+    state = pd.read_csv(root / "results" / "state.csv")
+    clogged = state[state["quantity"] == "clogged"].set_index("h")
+    assert list(clogged["n"]) == [2, 2] and list(clogged["max"]) == [0.0, 0.0]
 
 
 @pytest.mark.parametrize("rolling", [0.0, 0.2])
