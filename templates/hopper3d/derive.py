@@ -20,3 +20,44 @@ def bed_porosity(particles, cell, bulk, walls):
         return 1.0 - solid / ((x1 - x0) * (y1 - y0) * (z1 - z0))
 
     return {"porosity_global": porosity(cell), "porosity_bulk": porosity(bulk)}
+
+
+def beverloo_fit(orifice, rate, bulk_density, gravity, thickness, diameter):
+    """Beverloo's law for a slot, W = C rho_b sqrt(g) T (D - k d)^(3/2), fitted to runs.
+
+    ``orifice`` D, ``rate`` W (kg/s) and ``bulk_density`` rho_b per run (arrays); ``gravity``
+    g, ``thickness`` T (the slot's length) and ``diameter`` d of the spheres. Nonlinear
+    least squares on W (scipy's ``curve_fit``); the 95 % intervals of C and k from its
+    covariance with a t quantile on n - 2 degrees of freedom. Returns C, k, their standard
+    errors and intervals, n, the residuals' standard deviation and each run's residual.
+    (Not called by any expression: the hopper studies' scripts import it.)"""
+    import numpy as np
+    from scipy import optimize, stats
+
+    d_arr = np.asarray(orifice, dtype=float)
+    w_arr = np.asarray(rate, dtype=float)
+    scale = np.asarray(bulk_density, dtype=float) * math.sqrt(gravity) * thickness
+
+    def law(x, c, k):
+        open_width = np.clip(x[0] - k * diameter, 1e-12, None)
+        return c * x[1] * open_width**1.5
+
+    x = np.vstack([d_arr, scale])
+    (c, k), cov = optimize.curve_fit(law, x, w_arr, p0=(0.6, 1.5))
+    n = int(w_arr.size)
+    se_c, se_k = (math.sqrt(v) for v in np.diag(cov))
+    t = float(stats.t.ppf(0.975, n - 2)) if n > 2 else math.nan
+    residuals = w_arr - law(x, c, k)
+    return {
+        "C": float(c),
+        "C_se": se_c,
+        "C_lo": float(c - t * se_c),
+        "C_hi": float(c + t * se_c),
+        "k": float(k),
+        "k_se": se_k,
+        "k_lo": float(k - t * se_k),
+        "k_hi": float(k + t * se_k),
+        "n": n,
+        "residual_sd": float(residuals.std(ddof=2)) if n > 2 else math.nan,
+        "residuals": residuals.tolist(),
+    }

@@ -97,3 +97,21 @@ def test_rolling_resistance_is_optional(tmp_path: Path, rolling: float) -> None:
     assert len(granular) == 7  # the pair style, four planes, the bottom with and without gate
     assert all(("rolling_friction epsd2" in line) == (rolling > 0) for line in granular)
     assert ("coefficientRollingFriction" in text) == (rolling > 0)
+
+
+def test_the_beverloo_fit_recovers_a_known_law() -> None:
+    """derive.py's beverloo_fit on rates made by the law itself (C 0.58, k 1.5), with 2 %
+    noise: both back within their 95 % intervals, which are not wide."""
+    from cgscale.deck.templates import load_template
+
+    fit = load_template("hopper3d").functions["beverloo_fit"]
+    rng = np.random.default_rng(7)
+    d, thickness, g = 0.005, 0.03, 9.81
+    orifice = np.repeat([6, 10, 15, 25], 3) * d
+    rho_b = rng.normal(1500.0, 20.0, orifice.size)
+    exact = 0.58 * rho_b * np.sqrt(g) * thickness * (orifice - 1.5 * d) ** 1.5
+    rate = exact * (1.0 + rng.normal(0.0, 0.02, orifice.size))
+    out = fit(orifice, rate, rho_b, g, thickness, d)
+    assert out["C_lo"] < 0.58 < out["C_hi"] and out["k_lo"] < 1.5 < out["k_hi"], out
+    assert out["C_hi"] - out["C_lo"] < 0.1 and out["k_hi"] - out["k_lo"] < 1.5, out
+    assert out["n"] == 12 and len(out["residuals"]) == 12
