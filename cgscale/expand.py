@@ -97,8 +97,11 @@ def template_of(spec: CampaignSpec) -> Template:
 
 
 def _expected_particles(template: Template, spec: CampaignSpec, p: dict[str, float]) -> int:
+    """The particles cgscale's packing will hold, else the template's ``run.particles``
+    estimate (for particles LIGGGHTS inserts), else 0 (unknown)."""
     if not template.packing:
-        return 0
+        estimate = run_value(template, "particles", spec, p)
+        return 0 if estimate is None or not math.isfinite(estimate) else max(0, round(estimate))
     dims = [float(packing_value(template, spec, p, k)) for k in ("width", "height", "porosity")]
     return expected_count(*dims, radius_distribution(template, spec, p))
 

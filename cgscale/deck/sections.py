@@ -149,6 +149,9 @@ class RunSection(_Strict):
     """Shown by ``cgscale expand`` and checked against the quasi-static limit."""
     planned_steps: Expr | None = None
     """The steps a run is planned to take: the cost model's and the progress estimate's."""
+    particles: Expr | None = None
+    """The particles a run will have, when LIGGGHTS inserts them (no ``packing``): an
+    estimate for ``expand`` and the cost model; the run's record counts them."""
 
 
 MODELS: dict[str, type[BaseModel]] = {

@@ -278,8 +278,9 @@ def discover_runs(campaign_dir: Path, index: dict[str, Any]) -> tuple[list[RunEn
             done = record or {}
             wall = done.get("wall_s")
             steps = done.get("steps")
-            if not n_particles and isinstance(done.get("atoms"), int):
-                # no packing of cgscale's (LIGGGHTS inserted them): as many as the run had
+            if statepoint.get("packing") is None and isinstance(done.get("atoms"), int):
+                # no packing of cgscale's (LIGGGHTS inserted them): as many as the run had,
+                # not the template's estimate
                 n_particles = done["atoms"]
             entries.append(
                 RunEntry(

@@ -98,6 +98,8 @@ steps:
 run:
   timestep: timestep
   planned_steps: settle + discharge
+  # the pour: solid fraction 0.3 of the region above the floor to twice the bed's height
+  particles: 0.3 * (width - 2 * radius) * (thickness - 2 * radius) * (2 * fill_height - 2 * radius) / (4 / 3 * pi * radius ** 3)
 
 thermo:
   Step: {}

@@ -67,6 +67,9 @@ def test_a_small_silo_discharges_at_two_scale_factors(tmp_path: Path) -> None:
         # the particles: LIGGGHTS' count at the opening, about h^-3 as many at h = 2
         done = json.loads((root / "runs" / str(run_id) / "DONE.json").read_text())
         assert row.n_particles == done["atoms"] > (1000 if row.h == 1 else 90)
+        # ... which the template's run.particles estimated before the run
+        point = json.loads((root / "runs" / str(run_id) / "statepoint.json").read_text())
+        assert point["expected_particles"] == pytest.approx(done["atoms"], rel=0.05)
     density = pd.read_csv(root / "results" / "measures" / "bulk_density" / "samples.csv")
     # the bed's bulk density at the opening: about (1 - porosity) rho
     assert (density.filter(like="gradient").iloc[:, 0].between(1200, 1800)).all()
