@@ -5,6 +5,7 @@ from __future__ import annotations
 import fcntl
 import hashlib
 import json
+import re
 import shutil
 import sys
 from datetime import datetime
@@ -32,6 +33,7 @@ DONE_KEYS = {
     "steps",
     "n_thermo_rows",
     "liggghts_version",
+    "atoms",
     "deck",
     "deck_sha256",
     "mpi_ranks",
@@ -122,6 +124,11 @@ def test_valid_deck_done(tmp_path: Path) -> None:
     on_disk = json.loads((run_dir / DONE).read_text(encoding="utf-8"))
     assert on_disk == outcome.record
     assert set(on_disk) == DONE_KEYS
+    # LIGGGHTS' own count of the particles of the deck's runs
+    counts = re.findall(
+        r"^Loop time of .* with (\d+) atoms", (run_dir / "screen.txt").read_text(), re.M
+    )
+    assert on_disk["atoms"] == max(int(c) for c in counts) > 0
     assert on_disk["run_id"] == "id-run"
     assert on_disk["status"] == "done"
     assert on_disk["exit_code"] == 0
