@@ -8,7 +8,8 @@ table rebuilt with the current statistics (:func:`cgscale.stats.archive.refit_hm
 slope's interval with the h = 1 reference's uncertainty, the step model and the lack-of-fit
 tests. Writes ``hmax.csv``, ``hmax.md``, the h_max entries of ``summary.json`` and
 ``fig_hmax`` in each; the primary measure refitted must equal the folder's ``samples.csv``.
-The paper study's own folder is rebuilt by ``paper/dynamic/hmax.py``.
+The dynamic paper study's folder is rebuilt by ``paper/dynamic/hmax.py`` (it also pools its
+two replicates); the quasi-static one, ``paper/``, is refitted here.
 """
 
 from __future__ import annotations
@@ -26,6 +27,7 @@ FOLDERS = (
     ("causes/periodic", "biaxial2d_periodic"),
     ("causes/size", "biaxial2d"),
     ("paper/dynamic/rate_check/slow", "biaxial2d"),
+    ("paper", "biaxial2d"),
 )
 
 

@@ -46,11 +46,32 @@ SCRIPTS = [
                 "causes/periodic",
                 "causes/size",
                 "paper/dynamic/rate_check/slow",
+                "paper",
             )
             for name in ("hmax.csv", "hmax.md", "summary.json")
         ],
     ),
-    ("paper/dynamic/windows.py", [], ["paper/dynamic/windows.md", "paper/dynamic/windows.csv"]),
+    (
+        "windows.py",
+        ["RESULTS/paper/dynamic"],
+        ["paper/dynamic/windows.md", "paper/dynamic/windows.csv"],
+    ),
+    ("windows.py", ["RESULTS/paper"], ["paper/windows.md", "paper/windows.csv"]),
+    (
+        "paper/quasistatic.py",
+        [],
+        [
+            "paper/quasistatic.md",
+            "paper/quasistatic.csv",
+            "paper/versus_dynamic.md",
+            "paper/versus_dynamic.csv",
+        ],
+    ),
+    (
+        "paper/compare.py",
+        ["RESULTS/paper", "--out", "RESULTS/paper"],
+        ["paper/comparison.md", "paper/comparison.csv"],
+    ),
     ("paper/dynamic/wave.py", [], ["paper/dynamic/wave.md", "paper/dynamic/wave.csv"]),
     (
         "paper/compare.py",

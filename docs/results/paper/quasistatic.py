@@ -35,7 +35,7 @@ from scipy import stats
 from cgscale.seeds import derived_seed
 from cgscale.spec.load import load_campaign
 from cgscale.starter import campaigns_dir
-from cgscale.stats.bias_model import bias_difference, smallest_detectable
+from cgscale.stats.bias_model import bias_difference, smallest_detectable, t_quantile
 from cgscale.stats.columns import without_gradient_units
 from cgscale.stats.curve import number_or_dash
 
@@ -313,16 +313,19 @@ def main() -> None:
         "",
         "Slope of e = a (h - 1) (the h = 1 reference's uncertainty counted, `summary.json`):",
     ]
-    if any(x.get(k) is None for x in (sq, sd) for k in ("slope", "slope_se")):
+    if any(x.get(k) is None for x in (sq, sd) for k in ("slope", "slope_se", "slope_dof")):
         lines.append("not computed: a study has no slope (no h > 1 samples).")
     else:
         difference = sd["slope"] - sq["slope"]
         se = math.hypot(sd["slope_se"], sq["slope_se"])
+        # Welch-Satterthwaite: the difference's degrees of freedom from each slope's own
+        dof = se**4 / sum(x["slope_se"] ** 4 / x["slope_dof"] for x in (sd, sq))
+        half = t_quantile(dof) * se
         lines.append(
             f"quasi-static {sq['slope']:+.4f} [{sq['slope_lo']:+.4f}, {sq['slope_hi']:+.4f}], "
             f"dynamic {sd['slope']:+.4f} [{sd['slope_lo']:+.4f}, {sd['slope_hi']:+.4f}]; "
             f"dynamic - quasi-static {difference:+.4f} "
-            f"[{difference - 1.96 * se:+.4f}, {difference + 1.96 * se:+.4f}] (normal, "
+            f"[{difference - half:+.4f}, {difference + half:+.4f}] (t, {dof:.0f} dof, "
             f"independent studies), smallest detectable {smallest_detectable(se):.4f}."
         )
     (HERE / "versus_dynamic.md").write_text("\n".join(lines) + "\n", encoding="utf-8")
