@@ -37,7 +37,7 @@ CORE_KEYS = {
 _DECL_KEYS = {"quantity", "unit", "level", "from", "when", "doc"}
 _LEAF_KEYS = {"unit", "type", "choices", "default", "gt", "ge", "lt", "le", "help"}
 _LEAF_TYPES = {"number", "integer", "string", "bool"}
-_MEASURE_METHODS = ("gradient", "value", "mean")
+_MEASURE_METHODS = ("gradient", "value", "mean", "peak", "secant")
 
 
 @dataclass(frozen=True)
@@ -108,7 +108,9 @@ class MeasureDecl:
     level: Level
     plane: bool
     method: str
-    """``gradient`` (of y against x over the window), ``value`` (y at x = at), ``mean``."""
+    """``gradient`` (of y against x over the window), ``value`` (y at x = at), ``mean``,
+    ``peak`` (the largest y in the window) or ``secant`` (from the window's first point to
+    where y first reaches ``fraction`` of its peak: E50 at 0.5)."""
     x: str
     series: dict[str, str]
     """Series name -> curve column, in order of preference (the first is the estimator)."""
@@ -116,6 +118,8 @@ class MeasureDecl:
     at: float | None = None
     unit: str = ""
     doc: str = ""
+    fraction: float | None = None
+    """``secant`` only: the fraction of the peak the secant reaches."""
 
     def to_json(self) -> dict[str, Any]:
         return {
@@ -129,6 +133,8 @@ class MeasureDecl:
             "at": self.at,
             "unit": self.unit,
             "doc": self.doc,
+            # only where it means something: every other measure's record stays as it was
+            **({"fraction": self.fraction} if self.method == "secant" else {}),
         }
 
 
@@ -295,6 +301,17 @@ class Reader:
         at = spec.get("at", data.get("at"))
         if method == "value" and at is None:
             raise self.fail(f"{entry}.value", "'at' (the x value) is missing")
+        fraction = spec.get("fraction")
+        if method == "secant":
+            fraction = 0.5 if fraction is None else fraction
+            if isinstance(fraction, bool) or not isinstance(fraction, int | float) or not (
+                0.0 < fraction <= 1.0
+            ):
+                raise self.fail(
+                    f"{entry}.secant.fraction", "the fraction of the peak, in (0, 1] (E50: 0.5)"
+                )
+        elif fraction is not None:
+            raise self.fail(f"{entry}.{method}.fraction", "only a secant measure takes it")
         if window is not None and (
             not isinstance(window, list) or len(window) != 2 or not window[0] < window[1]
         ):
@@ -311,6 +328,7 @@ class Reader:
             at=None if at is None else float(at),
             unit=str(data.get("unit", "")),
             doc=" ".join(str(data.get("doc", "")).split()),
+            fraction=None if fraction is None else float(fraction),
         )
 
 

@@ -39,6 +39,7 @@ poisson_ratio:           {unit: "1", doc: Poisson's ratio nu}
 restitution:             {unit: "1", doc: coefficient of restitution}
 friction:                {unit: "1", doc: Coulomb friction coefficient}
 porosity:                {unit: "1", doc: void fraction of the sample}
+angle:                   {unit: "1", doc: "an angle (degrees or radians: no dimension), e.g. a sample's friction angle"}
 stiffness:               {unit: N/m, plane: true, doc: contact spring constant given as such}
 normal_stiffness:        {unit: N/m, is: stiffness, plane: true, doc: normal contact spring constant k_n}
 tangential_stiffness:    {unit: N/m, is: stiffness, plane: true, doc: "tangential spring constant kappa_t (Bierwisch Pi_3)"}

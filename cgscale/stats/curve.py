@@ -101,6 +101,7 @@ class MeasureSpec:
     series: dict[str, str]
     window: tuple[float, float] | None = None
     at: float | None = None
+    fraction: float | None = None
 
     @classmethod
     def from_json(cls, name: str, data: dict[str, Any]) -> MeasureSpec:
@@ -112,10 +113,42 @@ class MeasureSpec:
             series={str(k): str(v) for k, v in dict(data.get("series") or {}).items()},
             window=(float(window[0]), float(window[1])) if window else None,
             at=None if data.get("at") is None else float(data["at"]),
+            fraction=None if data.get("fraction") is None else float(data["fraction"]),
         )
 
 
-def _obtain(method: str, x: np.ndarray, y: np.ndarray, at: float | None) -> Gradient | None:
+def secant_to_fraction(x: np.ndarray, y: np.ndarray, fraction: float) -> tuple[float, float]:
+    """The secant from the first point (x0, y0) to where y - y0 first reaches ``fraction``
+    of its peak rise (linear interpolation between the two points around it), and that x:
+    E50 of a triaxial test at fraction 0.5 (deviator stress against axial strain). NaN when
+    y never rises above y0."""
+    order = np.argsort(x, kind="stable")
+    x, y = x[order], y[order]
+    rise = y - y[0]
+    peak = float(rise.max()) if rise.size else math.nan
+    if not peak > 0.0:
+        return math.nan, math.nan
+    target = fraction * peak
+    k = int(np.argmax(rise >= target))  # the first point at or past the target
+    if k == 0:
+        return math.nan, math.nan
+    t = (target - rise[k - 1]) / (rise[k] - rise[k - 1])
+    x_f = float(x[k - 1] + t * (x[k] - x[k - 1]))
+    return (target / (x_f - x[0]) if x_f > x[0] else math.nan), x_f
+
+
+def _obtain(
+    method: str, x: np.ndarray, y: np.ndarray, at: float | None, fraction: float | None = None
+) -> Gradient | None:
+    if method == "peak":
+        k = int(np.argmax(y))
+        return Gradient(float(y[k]), math.nan, math.nan, float(x[k]), len(x), "")
+    if method == "secant":
+        assert fraction is not None
+        value, x_f = secant_to_fraction(x, y, fraction)
+        if not math.isfinite(value):
+            return None
+        return Gradient(value, math.nan, math.nan, x_f, len(x), "")
     if method == "gradient":
         slope, intercept, se, r2 = least_squares(x, y)
         return Gradient(slope, se, r2, intercept, len(x), "") if math.isfinite(slope) else None
@@ -141,7 +174,9 @@ def fit_measure(
     where: str | Path = "curve",
 ) -> Gradient:
     """The measure of one curve: the gradient of a series against x over the window (least
-    squares), its value at x = ``at``, or its mean over the window.
+    squares), its value at x = ``at``, its mean or its peak over the window, or the secant
+    to a fraction of its peak (:func:`secant_to_fraction`; ``intercept`` holds the peak's
+    or the fraction's x for these two).
 
     ``series=None`` uses the measure's first series, falling back to the next ones when it
     has fewer than :data:`MIN_POINTS` points in the window; a named series is used alone.
@@ -177,6 +212,7 @@ def fit_measure(
                 rows[measure.x].to_numpy(np.float64),
                 rows[column].to_numpy(np.float64),
                 measure.at,
+                measure.fraction,
             )
             if result is not None:
                 return Gradient(

@@ -93,3 +93,38 @@ def test_curve_units_from_declarations() -> None:
     ]  # fmt: skip
     assert list(without_units(named, units).columns) == list(frame.columns)
     assert list(without_units(frame, units).columns) == list(frame.columns)
+
+
+def test_peak_and_secant_measures_read_the_curve() -> None:
+    """peak: the largest value in the window and where; secant: E50, from the window's first
+    point to where the series first reaches half its peak rise (interpolated)."""
+    import numpy as np
+    import pandas as pd
+
+    from cgscale.stats.curve import MeasureSpec, fit_measure
+
+    strain = np.linspace(0.0, 0.1, 1001)
+    # a hardening-softening curve: q = 2e7 e / (1 + e / 0.01)^2, peak 5e4 Pa at e = 0.01
+    q = 2.0e7 * strain / (1.0 + strain / 0.01) ** 2
+    curve = pd.DataFrame({"strain": strain, "q": q})
+    peak = fit_measure(
+        curve, MeasureSpec("peak_q", "peak", "strain", {"thermo": "q"}), (0.0, 0.1)
+    )
+    assert peak.value == pytest.approx(5.0e4) and peak.intercept == pytest.approx(0.01)
+    e50 = fit_measure(
+        curve, MeasureSpec("e50", "secant", "strain", {"thermo": "q"}, fraction=0.5), (0.0, 0.1)
+    )
+    # q = 2.5e4 first at e = 0.01 (3 - sqrt(8)) = 0.0017157; the points are 1e-4 apart, so
+    # the interpolation is off by the curve's curvature over one interval (0.2 %)
+    x50 = 0.01 * (3.0 - 8.0**0.5)
+    assert e50.intercept == pytest.approx(x50, rel=0.005)
+    assert e50.value == pytest.approx(2.5e4 / x50, rel=0.005)
+    # the window counts: over [0.02, 0.1] the series only falls, so there is no secant
+    from cgscale.stats.errors import StatsError
+
+    with pytest.raises(StatsError):
+        fit_measure(
+            curve,
+            MeasureSpec("e50", "secant", "strain", {"thermo": "q"}, fraction=0.5),
+            (0.02, 0.1),
+        )
