@@ -1,7 +1,10 @@
 # The triaxial test in 3D, coarse grained (issue 22 item 4): polydisperse spheres (radii
-# 1-2 mm in 5 classes of equal number) in a cell periodic in x, y and z, dense (porosity 0.37
-# after an isotropic compression at the preparation friction 0.1, the friction then restored
-# to 0.5), under 100 kPa, loaded axially at 0.5 1/s to 6 % with both lateral stresses held.
+# 1-2 mm in 5 classes of equal number) in a cell periodic in x, y and z, dense: compressed
+# isotropically to 100 kPa at the friction 0.3 (porosity about 0.39-0.40), densified by the
+# porosity control at a lower friction to 0.373 (the target 0.37 plus the aim 0.003), the
+# friction then restored to 0.5; loaded axially at 0.5 1/s to 6 % with both lateral stresses
+# held. (At the friction 0.1 the compression alone gives 0.367 at h = 1 but scatters past the
+# band at h = 3, 47 spheres: the control only densifies, so the start must be looser.)
 # 2,140 spheres at h = 1 (a cell of about 10 mean diameters once compressed), down to 47 at
 # h = 3: how far coarse graining keeps each triaxial measure. Results and what they answer:
 # docs/results/triaxial3d/README.md.
@@ -36,7 +39,7 @@ loading:
   axial_strain_rate: 0.5 1/s
   max_axial_strain: 0.06
 preparation:
-  friction: 0.1
+  friction: 0.3
   servo_speed_factor: 5
 numerics:
   timestep_fraction: 0.2

@@ -28,7 +28,7 @@ loading:
   axial_strain_rate: 0.5 1/s
   max_axial_strain: 0.06
 preparation:
-  friction: 0.1
+  friction: 0.3
   servo_speed_factor: 5
 numerics:
   timestep_fraction: 0.2
