@@ -124,6 +124,17 @@ def test_an_edit_of_the_template_changes_the_run_ids(tmp_path: Path) -> None:
         (lambda t: t["parameters"]["width"].update({"from": "sample.width +"}), "not a valid"),
         (lambda t: t["keys"]["sample"]["keys"]["width"].pop("unit"), "give a unit"),
         (lambda t: t["measures"]["deviator_stress"].pop("gradient"), "give exactly one of"),
+        # a secant takes the fraction of the peak it reaches, in (0, 1]; nothing else takes it
+        (
+            lambda t: t["measures"]["deviator_stress"].update(
+                secant=t["measures"]["deviator_stress"].pop("gradient") | {"fraction": 1.5}
+            ),
+            "measures.deviator_stress.secant.fraction: the fraction of the peak, in (0, 1]",
+        ),
+        (
+            lambda t: t["measures"]["deviator_stress"]["gradient"].update(fraction=0.5),
+            "measures.deviator_stress.gradient.fraction: only a secant measure takes it",
+        ),
         (lambda t: t["keys"].update(analysis={"keys": {"x": {"unit": "m"}}}), "cgscale owns"),
         (lambda t: t.update(deck="nothing"), "deck: must name the deck"),
         (lambda t: t["parameters"]["width"].update(quantity="lenght"), "did you mean 'length'"),
