@@ -5,7 +5,7 @@
 # friction then restored to 0.5; loaded axially at 0.5 1/s to 6 % with both lateral stresses
 # held. (At the friction 0.1 the compression alone gives 0.367 at h = 1 but scatters past the
 # band at h = 3, 47 spheres: the control only densifies, so the start must be looser.)
-# 2,140 spheres at h = 1 (a cell of about 10 mean diameters once compressed), down to 47 at
+# 2,140 spheres at h = 1 (a cell of about 13 mean diameters once compressed), down to 47 at
 # h = 3: how far coarse graining keeps each triaxial measure. Results and what they answer:
 # docs/results/triaxial3d/README.md.
 # - E 1 GPa under 100 kPa: mean overlap 0.7 % of the radius (the 2D paper study's); restitution

@@ -304,8 +304,10 @@ class Reader:
         fraction = spec.get("fraction")
         if method == "secant":
             fraction = 0.5 if fraction is None else fraction
-            if isinstance(fraction, bool) or not isinstance(fraction, int | float) or not (
-                0.0 < fraction <= 1.0
+            if (
+                isinstance(fraction, bool)
+                or not isinstance(fraction, int | float)
+                or not (0.0 < fraction <= 1.0)
             ):
                 raise self.fail(
                     f"{entry}.secant.fraction", "the fraction of the peak, in (0, 1] (E50: 0.5)"

@@ -152,6 +152,9 @@ class RunSection(_Strict):
     particles: Expr | None = None
     """The particles a run will have, when LIGGGHTS inserts them (no ``packing``): an
     estimate for ``expand`` and the cost model; the run's record counts them."""
+    dimension: Expr | None = None
+    """How many dimensions the particles fill, 2 (a monolayer: their count goes as (domain
+    / particle size)^2) or 3 (a volume); the cost model's exponent. Default 2."""
 
 
 MODELS: dict[str, type[BaseModel]] = {

@@ -174,6 +174,41 @@ def table3_markdown(table: pd.DataFrame, settings: cs.Settings, notes: list[str]
     return "\n".join(lines) + "\n"
 
 
+def first_statepoint(campaign_dir: Path, entries: list[cs.RunEntry]) -> dict[str, Any] | None:
+    """The ``statepoint.json`` of the campaign's first rendered run (None if there is none):
+    what the report reads of the template the runs were rendered with."""
+    for entry in entries:
+        path = Path(campaign_dir) / "runs" / entry.run_id / RunDir.STATEPOINT
+        try:
+            record = json.loads(path.read_text(encoding="utf-8"))
+        except (OSError, ValueError):
+            continue
+        if isinstance(record, dict):
+            return record
+    return None
+
+
+def particle_dimension(record: dict[str, Any] | None) -> int:
+    """How many dimensions a campaign's particles fill, for the cost law: the template's
+    ``run.dimension`` where it gives one, else 3 where its sample state is a cell in three
+    dimensions (``state.cell`` with ``zlo`` and ``zhi``), else 2 (a monolayer); ``record``
+    is a run's ``statepoint.json`` (its template and resolved state), 2 without one."""
+    from cgscale.deck.expressions import evaluate
+    from cgscale.deck.templates import load_template_dir
+    from cgscale.errors import CgscaleError
+
+    if record is None:
+        return 2
+    try:
+        text = load_template_dir(Path(record["template_path"])).run.get("dimension")
+    except (KeyError, TypeError, CgscaleError):
+        text = None
+    if text is not None:
+        return int(evaluate(str(text), {}))
+    cell = (record.get("state") or {}).get("cell") or {}
+    return 3 if {"zlo", "zhi"} <= set(cell) else 2
+
+
 def _measure_catalogue(campaign_dir: Path, entries: list[cs.RunEntry]) -> dict[str, Any]:
     """The measures the runs' template declares (from the first rendered run)."""
     for entry in entries:
@@ -454,8 +489,14 @@ def _build_report(
         measures=catalogue,
     )
     mode = str(index["spec"].get("mode") or "coarse_grain")
+    record = first_statepoint(campaign_dir, entries)
+    dimension = particle_dimension(record)
     cost = cost_table(
-        entries, mode=mode, rules=settings.rules, scale_factors=settings.scale_factors
+        entries,
+        mode=mode,
+        rules=settings.rules,
+        scale_factors=settings.scale_factors,
+        dimension=dimension,
     )
     curves: dict[str, pd.DataFrame] = {}
     states: dict[str, dict[str, Any]] = {}
@@ -519,7 +560,8 @@ def _build_report(
             write_state(RunDir.of(campaign_dir, run_id).path, run_state)
     basis = next((str(v.get("porosity_basis")) for v in states.values() if "error" not in v), "-")
     write_csv(state, results / "state.csv")
-    write_text(results / "state.md", state_markdown(state, basis))
+    porosity_by = ((record or {}).get("state") or {}).get("porosity")
+    write_text(results / "state.md", state_markdown(state, basis, porosity_by))
     files += [results / "state.csv", results / "state.md"]
     files += write_window_tables(windows, settings, results, figures=drawing is not None)
     unrecorded = sorted(k for k, v in states.items() if "error" in v)
@@ -535,7 +577,7 @@ def _build_report(
     planned: dict[tuple[str, float], int] = {}
     for entry in analysed:
         planned[(entry.rule, entry.h)] = planned.get((entry.rule, entry.h), 0) + 1
-    write_text(results / "cost.md", cost_markdown(cost, planned))
+    write_text(results / "cost.md", cost_markdown(cost, planned, dimension))
     files.append(results / "cost.md")
     write_csv(hmax, results / "hmax.csv")
     write_text(results / "hmax.md", hmax_markdown(hmax))

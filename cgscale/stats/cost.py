@@ -11,18 +11,19 @@ same mean of the rule's h = 1 runs: ``particles_ratio``, ``steps_ratio``,
 **Theory**, from the scaling engine, not a hard-coded power of h. The cost of a time-driven
 DEM run is (particles) x (steps):
 
-- particles ~ (domain length / particle length)^2 in 2D, with the factor of a ``system``
-  length for the domain and of a ``particle`` length for the particles under the campaign's
-  mode (``coarse_grain`` keeps the domain: h^-2 when lengths scale by h; ``exact`` scales it
-  too: h^0);
+- particles ~ (domain length / particle length)^D, D the dimensions the particles fill (2
+  for a monolayer; 3 for a volume: the template's ``run.dimension``, else a 3D state cell),
+  with the factor of a ``system`` length for the domain and of a ``particle`` length for
+  the particles under the campaign's mode (``coarse_grain`` keeps the domain: h^-D when
+  lengths scale by h; ``exact`` scales it too: h^0);
 - steps ~ duration / time step, a ``system`` time over the ``particle`` quantity
   ``time_step`` (``coarse_grain``: h^-1 under ``exact``, h^(-3/2) under ``sakai_cgm``, h^0
   under ``spa``).
 
 So ``cost_ratio_theory`` = h^(particles exponent + steps exponent) (h^-3 for ``exact`` in
-mode ``coarse_grain``), ``speedup_theory`` its inverse; the exponents are exact fractions
-(``cost_law`` writes them as text). Wall time also pays for start-up, I/O and neighbour
-lists, so the measured speedup of small runs falls short of the theory.
+mode ``coarse_grain`` in 2D, h^-4 in 3D), ``speedup_theory`` its inverse; the exponents are
+exact fractions (``cost_law`` writes them as text). Wall time also pays for start-up, I/O
+and neighbour lists, so the measured speedup of small runs falls short of the theory.
 """
 
 from __future__ import annotations
@@ -66,7 +67,8 @@ COST_READING = (
     "Measured: means over the runs with a DONE.json (wall_s and steps from DONE.json, "
     "n_particles from statepoint.json), divided by the same means at h = 1 of the rule; "
     "speedup = wall(h = 1) / wall(h). Theory from the scaling engine: particles ~ (system "
-    "length / particle length)^2, steps ~ system time / particle time_step, each factor under "
+    "length / particle length)^D (D the template's run.dimension, 2 unless it says 3), steps ~ "
+    "system time / particle time_step, each factor under "
     "the campaign's mode; cost_ratio_theory = particles x steps relative to h = 1."
 )
 
@@ -83,17 +85,18 @@ def _power(h: float, exponent: Fraction) -> float:
     return math.pow(float(h), float(exponent))
 
 
-def cost_exponents(rule: str, mode: str) -> tuple[Fraction, Fraction]:
-    """Exponents of h of the particle count and of the step count (2D), from the engine."""
+def cost_exponents(rule: str, mode: str, dimension: int = 2) -> tuple[Fraction, Fraction]:
+    """Exponents of h of the particle count (particles filling ``dimension`` dimensions) and
+    of the step count, from the engine."""
     r, m = get_rule(rule), Mode(mode)
-    particles = 2 * (_DOMAIN.exponent(r, m) - _PARTICLE.exponent(r, m))
+    particles = dimension * (_DOMAIN.exponent(r, m) - _PARTICLE.exponent(r, m))
     steps = _DURATION.exponent(r, m) - _TIME_STEP.exponent(r, m)
     return particles, steps
 
 
-def cost_ratio(rule: str, mode: str, h: float) -> float:
+def cost_ratio(rule: str, mode: str, h: float, dimension: int = 2) -> float:
     """Theoretical (particles x steps)(h) / (particles x steps)(1)."""
-    particles, steps = cost_exponents(rule, mode)
+    particles, steps = cost_exponents(rule, mode, dimension)
     return _power(h, particles + steps)
 
 
@@ -112,7 +115,12 @@ def _ratio(value: float, reference: float) -> float:
 
 
 def cost_table(
-    entries: list[RunEntry], *, mode: str, rules: tuple[str, ...], scale_factors: tuple[float, ...]
+    entries: list[RunEntry],
+    *,
+    mode: str,
+    rules: tuple[str, ...],
+    scale_factors: tuple[float, ...],
+    dimension: int = 2,
 ) -> pd.DataFrame:
     """Per rule and h: measured means and ratios to h = 1, and the engine's theory.
 
@@ -147,7 +155,7 @@ def cost_table(
         m = measured[(rule, h)]
         ref_h = [k for k in measured if k[0] == rule and is_reference(k[1])]
         ref = measured[ref_h[0]] if ref_h else dict.fromkeys(m, math.nan)
-        p_exp, s_exp = cost_exponents(rule, mode)
+        p_exp, s_exp = cost_exponents(rule, mode, dimension)
         cost = _power(h, p_exp + s_exp)
         rows.append(
             {
@@ -179,7 +187,9 @@ def cost_table(
 _fmt = number_or_dash
 
 
-def cost_markdown(cost: pd.DataFrame, planned: dict[tuple[str, float], int]) -> str:
+def cost_markdown(
+    cost: pd.DataFrame, planned: dict[tuple[str, float], int], dimension: int = 2
+) -> str:
     """``cost.md``: one row per rule and h, measured beside the engine's theory."""
     mode = str(cost["mode"].iloc[0]) if len(cost) else "-"
     lines = [
@@ -187,7 +197,7 @@ def cost_markdown(cost: pd.DataFrame, planned: dict[tuple[str, float], int]) -> 
         "",
         f"Mode {mode}. Measured: means over the finished runs (wall time and steps from "
         "DONE.json, particles from statepoint.json), ratios to h = 1 of the same rule. "
-        "Theory from the scaling engine: particles ~ (domain / particle length)^2, "
+        f"Theory from the scaling engine: particles ~ (domain / particle length)^{dimension}, "
         "steps ~ duration / time step.",
         "",
     ]

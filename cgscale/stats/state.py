@@ -439,13 +439,19 @@ def _cell(frame: pd.DataFrame, quantity: str, digits: str) -> str:
     return f"{mean:{digits}}{spread}"
 
 
-def state_markdown(table: pd.DataFrame, basis: str) -> str:
-    """``state.md``: the tested state per rule and h, mean +- standard deviation."""
+def state_markdown(table: pd.DataFrame, basis: str, porosity_by: str | None = None) -> str:
+    """``state.md``: the tested state per rule and h, mean +- standard deviation;
+    ``porosity_by``: the template's function that computed the porosities, if it has one."""
+    how = (
+        f"the template's `{porosity_by}` (derive.py)"
+        if porosity_by
+        else "more than 2 largest diameters from every wall (the whole cell without walls); "
+        "exact disc areas"
+    )
     lines = [
         "# The state the samples are tested in (start of loading)",
         "",
-        f"Porosity basis of the `porosity` column: {basis}. Bulk: more than 2 largest "
-        "diameters from every wall (the whole cell without walls); exact disc areas. "
+        f"Porosity basis of the `porosity` column: {basis}. Bulk: {how}. "
         "Coordination over particle-particle contacts; mechanical: without rattlers "
         "(Thornton 2000). Overlap over the mean radius of the pair. Mean +- standard "
         "deviation over the samples.",

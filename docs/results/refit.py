@@ -28,6 +28,7 @@ FOLDERS = (
     ("causes/size", "biaxial2d"),
     ("paper/dynamic/rate_check/slow", "biaxial2d"),
     ("paper", "biaxial2d"),
+    ("triaxial3d", "triaxial3d_periodic"),
 )
 
 

@@ -47,6 +47,7 @@ SCRIPTS = [
                 "causes/size",
                 "paper/dynamic/rate_check/slow",
                 "paper",
+                "triaxial3d",
             )
             for name in ("hmax.csv", "hmax.md", "summary.json")
         ],
@@ -57,6 +58,13 @@ SCRIPTS = [
         ["paper/dynamic/windows.md", "paper/dynamic/windows.csv"],
     ),
     ("windows.py", ["RESULTS/paper"], ["paper/windows.md", "paper/windows.csv"]),
+    (
+        "windows.py",
+        ["RESULTS/triaxial3d", "--template", "triaxial3d_periodic"],
+        ["triaxial3d/windows.md", "triaxial3d/windows.csv"],
+    ),
+    ("triaxial3d/summary.py", [], ["triaxial3d/summary.md"]),
+    ("triaxial3d/rate.py", [], ["triaxial3d/rate/paired.md", "triaxial3d/rate/paired.csv"]),
     (
         "paper/quasistatic.py",
         [],
@@ -108,7 +116,7 @@ SCRIPTS = [
 
 def _id(script: str, args: list[str]) -> str:
     """The script, and the folder it is run on when it is run on several."""
-    several = ("paper/paired.py", "paper/compare.py")
+    several = ("paper/paired.py", "paper/compare.py", "windows.py")
     return f"{script}:{args[0].rsplit('/', 1)[-1]}" if script in several else script
 
 

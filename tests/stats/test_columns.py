@@ -107,9 +107,7 @@ def test_peak_and_secant_measures_read_the_curve() -> None:
     # a hardening-softening curve: q = 2e7 e / (1 + e / 0.01)^2, peak 5e4 Pa at e = 0.01
     q = 2.0e7 * strain / (1.0 + strain / 0.01) ** 2
     curve = pd.DataFrame({"strain": strain, "q": q})
-    peak = fit_measure(
-        curve, MeasureSpec("peak_q", "peak", "strain", {"thermo": "q"}), (0.0, 0.1)
-    )
+    peak = fit_measure(curve, MeasureSpec("peak_q", "peak", "strain", {"thermo": "q"}), (0.0, 0.1))
     assert peak.value == pytest.approx(5.0e4) and peak.intercept == pytest.approx(0.01)
     e50 = fit_measure(
         curve, MeasureSpec("e50", "secant", "strain", {"thermo": "q"}, fraction=0.5), (0.0, 0.1)

@@ -276,3 +276,20 @@ def test_a_fork_server_draws_the_figure_drawn_here(tmp_path: Path) -> None:
     assert proc.returncode == 0, proc.stderr[-3000:]
     assert proc.stdout.split()[-1] == "forkserver"
     assert (tmp_path / "served.png").read_bytes() == (tmp_path / "here.png").read_bytes()
+
+
+def test_the_cost_law_counts_the_dimensions_the_particles_fill() -> None:
+    """A monolayer's particles go as h^-2 at a fixed domain, a volume's as h^-3: the cost
+    law of exact coarse graining is h^-3 in 2D and h^-4 in 3D (steps h^-1 in both)."""
+    from fractions import Fraction
+
+    from cgscale.stats.build import particle_dimension
+    from cgscale.stats.cost import cost_exponents
+
+    assert cost_exponents("exact", "coarse_grain") == (Fraction(-2), Fraction(-1))
+    assert cost_exponents("exact", "coarse_grain", 3) == (Fraction(-3), Fraction(-1))
+    # the dimension: a 3D state cell, else 2 (a run's statepoint without a template to load)
+    cell3 = {"xlo": "xlo", "xhi": "xhi", "ylo": "ylo", "yhi": "yhi", "zlo": "zlo", "zhi": "zhi"}
+    assert particle_dimension({"state": {"cell": cell3}}) == 3
+    assert particle_dimension({"state": {"cell": {"xlo": "a", "xhi": "b"}}}) == 2
+    assert particle_dimension(None) == 2

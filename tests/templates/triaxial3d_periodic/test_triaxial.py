@@ -156,6 +156,7 @@ def test_a_small_triaxial_campaign_at_two_scale_factors(tmp_path: Path) -> None:
         point = json.loads((run / "statepoint.json").read_text())
         assert row.n_particles == done["atoms"] == len(r)
         assert point["expected_particles"] == pytest.approx(done["atoms"], rel=0.02)
-    assert samples.loc[samples.h == 1, "n_particles"].iloc[0] > 6 * samples.loc[
-        samples.h == 2, "n_particles"
-    ].iloc[0]
+    assert (
+        samples.loc[samples.h == 1, "n_particles"].iloc[0]
+        > 6 * samples.loc[samples.h == 2, "n_particles"].iloc[0]
+    )
