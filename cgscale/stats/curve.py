@@ -158,11 +158,20 @@ def _obtain(
         return Gradient(float(np.mean(y)), se, math.nan, math.nan, n, "")
     order = np.argsort(x, kind="stable")
     assert at is not None
-    if not x.size or at < x.min() or at > x.max():
+    if not x.size:
         return None
-    return Gradient(
-        float(np.interp(at, x[order], y[order])), math.nan, math.nan, math.nan, len(x), ""
-    )
+    xs, ys = x[order], y[order]
+    # a curve starts one row after its marker (the boundary row is dropped) and may end one
+    # row short: an x within one row's spacing beyond either end takes that end's value
+    if at < xs[0]:
+        if xs.size < 2 or xs[0] - at > xs[1] - xs[0]:
+            return None
+        at = float(xs[0])
+    if at > xs[-1]:
+        if xs.size < 2 or at - xs[-1] > xs[-1] - xs[-2]:
+            return None
+        at = float(xs[-1])
+    return Gradient(float(np.interp(at, xs, ys)), math.nan, math.nan, math.nan, len(x), "")
 
 
 def fit_measure(

@@ -126,3 +126,21 @@ def test_peak_and_secant_measures_read_the_curve() -> None:
             MeasureSpec("e50", "secant", "strain", {"thermo": "q"}, fraction=0.5),
             (0.02, 0.1),
         )
+
+
+def test_a_value_just_before_the_curves_first_row_is_that_rows() -> None:
+    """A curve starts one row after its marker: a value at x = 0 (the marker) within one
+    row's spacing of the first row takes it; further out there is no value."""
+    import numpy as np
+
+    from cgscale.stats.curve import MeasureSpec, fit_measure
+    from cgscale.stats.errors import StatsError
+
+    curve = pd.DataFrame({"t": np.array([0.002, 0.004, 0.006]), "rho": [1300.0, 1301.0, 1302.0]})
+    at_zero = MeasureSpec("rho0", "value", "t", {"thermo": "rho"}, at=0.0)
+    assert fit_measure(curve, at_zero, (0.0, 1.0)).value == 1300.0
+    inside = MeasureSpec("rho", "value", "t", {"thermo": "rho"}, at=0.003)
+    assert fit_measure(curve, inside, (0.0, 1.0)).value == pytest.approx(1300.5)
+    with pytest.raises(StatsError):
+        far = MeasureSpec("rho", "value", "t", {"thermo": "rho"}, at=-0.003)
+        fit_measure(curve, far, (0.0, 1.0))

@@ -25,6 +25,8 @@ from cgscale.starter import campaigns_dir
 from cgscale.stats.columns import without_gradient_units
 
 CAMPAIGN = campaigns_dir() / "hopper_beverloo.yaml"
+#: the campaign's analysis window (time since the opening, s)
+WINDOW = tuple(float(v) for v in load_campaign(CAMPAIGN).analysis.strain_window)
 
 
 def orifice_of(name: str) -> float:
@@ -36,18 +38,44 @@ def orifice_of(name: str) -> float:
     return float(number)
 
 
+#: a run's flow is steady when its rate over the window's two halves differs by at most this
+STEADY = 0.05
+
+
+def steadiness(curves: pd.DataFrame, window: tuple[float, float]) -> pd.DataFrame:
+    """Per run, the discharge rate over each half of the window (least squares of the
+    discharged mass against the time since the opening) and their ratio minus 1."""
+    import numpy as np
+
+    lo, hi = window
+    mid = 0.5 * (lo + hi)
+    rows = []
+    for run_id, curve in curves.groupby("run_id"):
+        t, m = curve["time_since_opening_s"], curve["discharged_mass_kg"]
+        first = (t >= lo) & (t <= mid)
+        second = (t >= mid) & (t <= hi)
+        a = float(np.polyfit(t[first], m[first], 1)[0])
+        b = float(np.polyfit(t[second], m[second], 1)[0])
+        rows.append({"run_id": run_id, "rate_first_half": a, "rate_second_half": b})
+    out = pd.DataFrame(rows)
+    out["half_change"] = out.rate_second_half / out.rate_first_half - 1.0
+    return out
+
+
 def runs(folder: Path) -> pd.DataFrame:
     frames = []
     for point in sorted((folder / "points").glob("silo.orifice=*")):
         rate = without_gradient_units(
-            pd.read_csv(point / "measures" / "discharge_rate" / "samples.csv"), "kg_per_s"
+            pd.read_csv(point / "measures" / "discharge_rate" / "samples.csv"), "kg/s"
         )
         density = without_gradient_units(
-            pd.read_csv(point / "measures" / "bulk_density" / "samples.csv"), "kg_per_m3"
+            pd.read_csv(point / "measures" / "bulk_density" / "samples.csv"), "kg/m^3"
         )
         merged = rate[["run_id", "seed", "gradient"]].merge(
             density[["run_id", "gradient"]], on="run_id", suffixes=("", "_rho")
         )
+        curves = pd.read_csv(point / "curves.csv.gz")
+        merged = merged.merge(steadiness(curves, WINDOW), on="run_id", how="left")
         frames.append(
             merged.rename(columns={"gradient": "rate_kg_per_s", "gradient_rho": "rho_b"}).assign(
                 orifice_m=orifice_of(point.name)
@@ -84,14 +112,23 @@ def main() -> None:
         "",
         f"Residuals: sd {out['residual_sd']:.4g} kg/s; per D / d, the mean relative residual:",
         "",
-        "| D / d | runs | W [kg/s] | law [kg/s] | mean residual |",
-        "|---|---|---|---|---|",
+        "| D / d | runs | W [kg/s] | law [kg/s] | mean residual | rate, second half of the "
+        "window / first - 1 (largest) | steady |",
+        "|---|---|---|---|---|---|---|",
     ]
     for orifice, group in table.groupby("orifice_m"):
+        worst = group.half_change.abs().max()
         lines.append(
             f"| {orifice / d:.3g} | {len(group)} | {group.rate_kg_per_s.mean():.4g} "
-            f"| {group.law_kg_per_s.mean():.4g} | {group.residual_rel.mean():+.1%} |"
+            f"| {group.law_kg_per_s.mean():.4g} | {group.residual_rel.mean():+.1%} "
+            f"| {group.half_change.loc[group.half_change.abs().idxmax()]:+.1%} "
+            f"| {'yes' if worst <= STEADY else 'NO'} |"
         )
+    lines += [
+        "",
+        f"Steady: the rate over the window's second half within {STEADY:.0%} of the first's "
+        f"(window [{WINDOW[0]:g}, {WINDOW[1]:g}] s after the opening) in every run of the width.",
+    ]
     (args.folder / "beverloo.md").write_text("\n".join(lines) + "\n", encoding="utf-8")
     figure(table, out, thickness, g, d, args.folder / "fig_beverloo.png")
 

@@ -71,8 +71,9 @@ def test_a_small_silo_discharges_at_two_scale_factors(tmp_path: Path) -> None:
         point = json.loads((root / "runs" / str(run_id) / "statepoint.json").read_text())
         assert point["expected_particles"] == pytest.approx(done["atoms"], rel=0.05)
     density = pd.read_csv(root / "results" / "measures" / "bulk_density" / "samples.csv")
-    # the bed's bulk density at the opening: about (1 - porosity) rho
-    assert (density.filter(like="gradient").iloc[:, 0].between(1200, 1800)).all()
+    # the bed's bulk density at the opening, every run's: about (1 - porosity) rho
+    assert len(density) == 4
+    assert (density["gradient_kg_per_m3"].between(1200, 1800)).all()
     # the orifice is 8 diameters wide at h = 1 and 4 at h = 2: coarse graining slows the
     # discharge (Beverloo's empty annulus k d grows with d)
     rates = samples.groupby("h")["gradient_kg_per_s"].mean()
