@@ -29,7 +29,10 @@ def beverloo_fit(orifice, rate, bulk_density, gravity, thickness, diameter):
     g, ``thickness`` T (the slot's length) and ``diameter`` d of the spheres. Nonlinear
     least squares on W (scipy's ``curve_fit``); the 95 % intervals of C and k from its
     covariance with a t quantile on n - 2 degrees of freedom. Returns C, k, their standard
-    errors and intervals, n, the residuals' standard deviation and each run's residual.
+    errors, intervals and covariance, n, the residuals' standard deviation, and per run its
+    residual and the 95 % half-widths at its D of the fitted law (``band``: the delta
+    method through the covariance of C and k) and of a new run's rate (``prediction``: the
+    band and the residual scatter together).
     (Not called by any expression: the hopper studies' scripts import it.)"""
     import numpy as np
     from scipy import optimize, stats
@@ -48,6 +51,12 @@ def beverloo_fit(orifice, rate, bulk_density, gravity, thickness, diameter):
     se_c, se_k = (math.sqrt(v) for v in np.diag(cov))
     t = float(stats.t.ppf(0.975, n - 2)) if n > 2 else math.nan
     residuals = w_arr - law(x, c, k)
+    residual_sd = float(residuals.std(ddof=2)) if n > 2 else math.nan
+    # the law's gradient in (C, k) at every run: dW/dC = W / C, dW/dk = -1.5 d W / (D - k d)
+    fitted = law(x, c, k)
+    open_width = np.clip(d_arr - k * diameter, 1e-12, None)
+    jacobian = np.column_stack([fitted / c, -1.5 * diameter * fitted / open_width])
+    fit_se = np.sqrt(np.einsum("ij,jk,ik->i", jacobian, cov, jacobian))
     return {
         "C": float(c),
         "C_se": se_c,
@@ -58,6 +67,9 @@ def beverloo_fit(orifice, rate, bulk_density, gravity, thickness, diameter):
         "k_lo": float(k - t * se_k),
         "k_hi": float(k + t * se_k),
         "n": n,
-        "residual_sd": float(residuals.std(ddof=2)) if n > 2 else math.nan,
+        "cov": cov.tolist(),
+        "residual_sd": residual_sd,
         "residuals": residuals.tolist(),
+        "band": (t * fit_se).tolist(),
+        "prediction": (t * np.sqrt(fit_se**2 + residual_sd**2)).tolist(),
     }

@@ -64,6 +64,11 @@ SCRIPTS = [
         ["triaxial3d/windows.md", "triaxial3d/windows.csv"],
     ),
     ("triaxial3d/summary.py", [], ["triaxial3d/summary.md"]),
+    (
+        "hopper/beverloo.py",
+        ["RESULTS/hopper/beverloo"],
+        ["hopper/beverloo/beverloo.md", "hopper/beverloo/beverloo.csv"],
+    ),
     ("triaxial3d/rate.py", [], ["triaxial3d/rate/paired.md", "triaxial3d/rate/paired.csv"]),
     (
         "paper/quasistatic.py",

@@ -3,7 +3,9 @@
     .venv/bin/python docs/results/hopper/beverloo.py docs/results/hopper/beverloo
 
 Reads FOLDER/points/<silo.orifice=...>/measures/{discharge_rate,bulk_density}/samples.csv
-(the campaign's ``results/points/``, copied) and the campaign file
+and FOLDER/points/<...>/curves.csv.gz (the campaign's ``results/points/``, copied: the
+curves for each run's steadiness, its rate over the two halves of the window) and the
+campaign file
 (``campaigns/hopper_beverloo.yaml``: T, g and d), fits W = C rho_b sqrt(g) T (D - k d)^(3/2)
 (``templates/hopper3d/derive.py``, ``beverloo_fit``) and writes FOLDER/beverloo.md,
 FOLDER/beverloo.csv (each run: D, W, rho_b, the law's W, the residual) and
@@ -98,6 +100,11 @@ def main() -> None:
     out = fit(table.orifice_m, table.rate_kg_per_s, table.rho_b, g, thickness, d)
     table["law_kg_per_s"] = table.rate_kg_per_s - pd.Series(out["residuals"])
     table["residual_rel"] = out["residuals"] / table.law_kg_per_s
+    table["band_kg_per_s"] = out["band"]
+    table["prediction_kg_per_s"] = out["prediction"]
+    table["in_prediction_band"] = (table.rate_kg_per_s - table.law_kg_per_s).abs() <= table[
+        "prediction_kg_per_s"
+    ]
     table.to_csv(args.folder / "beverloo.csv", index=False, float_format="%.6g")
     lines = [
         "# Beverloo's law at h = 1 (slot): W = C rho_b sqrt(g) T (D - k d)^(3/2)",
@@ -112,22 +119,28 @@ def main() -> None:
         "",
         f"Residuals: sd {out['residual_sd']:.4g} kg/s; per D / d, the mean relative residual:",
         "",
-        "| D / d | runs | W [kg/s] | law [kg/s] | mean residual | rate, second half of the "
-        "window / first - 1 (largest) | steady |",
-        "|---|---|---|---|---|---|---|",
+        "| D / d | runs | W [kg/s] | law [kg/s] | mean residual | law's 95 % band +- | runs in "
+        "the 95 % prediction band | rate, second half of the window / first - 1 (largest) "
+        "| steady |",
+        "|---|---|---|---|---|---|---|---|---|",
     ]
     for orifice, group in table.groupby("orifice_m"):
         worst = group.half_change.abs().max()
         lines.append(
             f"| {orifice / d:.3g} | {len(group)} | {group.rate_kg_per_s.mean():.4g} "
             f"| {group.law_kg_per_s.mean():.4g} | {group.residual_rel.mean():+.1%} "
+            f"| {group.band_kg_per_s.mean():.3g} "
+            f"| {int(group.in_prediction_band.sum())} of {len(group)} (+- "
+            f"{group.prediction_kg_per_s.mean():.3g}) "
             f"| {group.half_change.loc[group.half_change.abs().idxmax()]:+.1%} "
             f"| {'yes' if worst <= STEADY else 'NO'} |"
         )
     lines += [
         "",
         f"Steady: the rate over the window's second half within {STEADY:.0%} of the first's "
-        f"(window [{WINDOW[0]:g}, {WINDOW[1]:g}] s after the opening) in every run of the width.",
+        f"(window [{WINDOW[0]:g}, {WINDOW[1]:g}] s after the opening) in every run of the width. "
+        "Band: the fitted law's 95 % interval at the width (delta method through the covariance "
+        "of C and k); prediction band: a run's, the band and the residual scatter together.",
     ]
     (args.folder / "beverloo.md").write_text("\n".join(lines) + "\n", encoding="utf-8")
     figure(table, out, thickness, g, d, args.folder / "fig_beverloo.png")

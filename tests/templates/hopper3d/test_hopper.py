@@ -119,3 +119,14 @@ def test_the_beverloo_fit_recovers_a_known_law() -> None:
     assert out["C_lo"] < 0.58 < out["C_hi"] and out["k_lo"] < 1.5 < out["k_hi"], out
     assert out["C_hi"] - out["C_lo"] < 0.1 and out["k_hi"] - out["k_lo"] < 1.5, out
     assert out["n"] == 12 and len(out["residuals"]) == 12
+    # the law's 95 % band at each run's D, by the delta method: against a Monte Carlo of
+    # (C, k) drawn from the fit's covariance, and the prediction band wider by the scatter
+    draws = rng.multivariate_normal([out["C"], out["k"]], out["cov"], 20_000)
+    scale = rho_b * np.sqrt(g) * thickness
+    at = 6  # one run of D / d = 15
+    law = draws[:, 0] * scale[at] * (orifice[at] - draws[:, 1] * d) ** 1.5
+    t = out["band"][at] / np.std(law)  # the band is t x the delta method's se
+    assert 1.9 < t < 2.6, t
+    assert out["prediction"][at] > out["band"][at]
+    inside = np.abs(np.asarray(out["residuals"])) <= np.asarray(out["prediction"])
+    assert inside.sum() >= 10  # 95 % of 12, give or take
