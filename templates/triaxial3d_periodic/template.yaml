@@ -56,6 +56,36 @@ keys:
         choices: [hertz]
         default: hertz
         help: "Hertz-Mindlin with tangential history (the linear law is biaxial2d's)"
+  loading:
+    keys:
+      confining_stress: {help: "the stress held on the cell's lateral (x and z) sides"}
+      ramp_transits:
+        help: >-
+          the axial length's rate rises to its value over this many transit times of a bar
+          wave in the grains across H, H / sqrt(E / rho), in 20 equal steps (a start without
+          impact); 0: at once
+  consolidation:
+    keys:
+      growth_duration: null
+      max_duration:
+        help: >-
+          default: the isotropic compression at the servo's speed limit, then 400 wave
+          transit times across the largest side
+      stress_tolerance: {help: "relative deviation of every cell stress from the confining stress"}
+  preparation:
+    keys:
+      friction:
+        help: >-
+          particle friction during the isotropic compression and consolidation, restored to
+          material.friction (and the sample consolidated again) before loading; lower makes
+          denser samples; default material.friction (nothing restored)
+      porosity_control:
+        help: >-
+          bring every sample to sample.porosity before loading: compressed and consolidated
+          at preparation.friction, a sample looser than the target is densified at a lower
+          friction under the confining stress until it is not, then the friction is
+          restored; a target the material cannot hold fails the run with the porosity
+          reached. false: the sample tested as consolidated
 
 checks:
   - key: sample.radius.max
