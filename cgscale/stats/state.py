@@ -4,18 +4,16 @@ Computed for every done run from its own files, as the template's ``state:`` dec
 (copied into ``statepoint.json``) says, at the step of a marker (the start of the biaxial
 tests' loading):
 
-- **porosity**, 1 - (solid area) / (area), of the *cell* (the rectangle the marker's fields
-  give: for the biaxial test the wall-to-wall sample) and of its *bulk*, the cell less a
-  margin of ``bulk_margin`` largest diameters along every side that is a wall (the whole
-  cell where there are no walls). The solid area is the exact area of every disc inside the
-  region (disc-rectangle intersections in closed form, :func:`disc_rectangle_area`; the
-  periodic images of discs across a side that is not a wall included), so overlapping discs
-  count twice, as DEM porosities usually do;
+- **porosity** of the *cell* (the box the marker's fields give: for the biaxial test the
+  wall-to-wall sample) and of its *bulk*, the cell less a margin of ``bulk_margin`` largest
+  diameters along every side that is a wall (the whole cell where there are no walls), by
+  the template's own function (``state.porosity``: biaxial2d's ``disc_porosity`` measures
+  discs in a rectangle, triaxial3d_periodic's spheres in a periodic box);
 - **coordination**: Z = 2 C / N over the particle-particle contacts C of the contact dump at
   that step and all N particles; the *mechanical* coordination excludes the rattlers,
   Z_m = (2 C - N_1) / (N - N_0 - N_1), N_0 and N_1 the particles with no and with one
   contact (Thornton 2000); wall contacts are not in the dump and not counted;
-- **overlap**: the mean and largest contact overlap over the mean radius of the two discs;
+- **overlap**: the mean and largest contact overlap over the mean radius of the two particles;
 - every declared **stress** over its reference parameter, and other **values** (the kinetic
   energy criterion), from the thermo row at that step (the last non-boundary row);
 - **steps** per phase, expressions over the markers' fields.
@@ -58,81 +56,6 @@ STATE_COLUMNS = (
     "steps_preparation",
     "steps_loading",
 )
-
-
-# ---------------------------------------------------------------- exact areas
-
-
-def _p(x: np.ndarray, r: np.ndarray) -> np.ndarray:
-    """Antiderivative of sqrt(r^2 - x^2): (x sqrt(r^2 - x^2) + r^2 asin(x / r)) / 2."""
-    ratio = np.clip(x / r, -1.0, 1.0)
-    return 0.5 * (x * np.sqrt(np.maximum(r * r - x * x, 0.0)) + r * r * np.arcsin(ratio))
-
-
-def _quadrant(a: np.ndarray, b: np.ndarray, r: np.ndarray) -> np.ndarray:
-    """Area of the disc of radius r about the origin with x <= a and y <= b."""
-    a = np.clip(a, -r, r)
-    b = np.clip(b, -r, r)
-    xb = np.sqrt(np.maximum(r * r - b * b, 0.0))
-    u = np.clip(a, -xb, xb)
-    band = _p(u, r) - _p(-xb, r)  # integral of sqrt(r^2 - x^2) over [-xb, u]
-    width = u + xb
-    left = 2.0 * (_p(a, r) - _p(-r, r))  # disc area with x <= a
-    above = left - (band - b * width)  # b >= 0: everything left of a but the cap above b
-    below = band + b * width  # b < 0: the part of the band below b
-    return np.where(b >= 0.0, above, below)
-
-
-def disc_rectangle_area(
-    x: np.ndarray, y: np.ndarray, r: np.ndarray, rect: tuple[float, float, float, float]
-) -> np.ndarray:
-    """Exact area of each disc (centre x, y, radius r) inside the rectangle x0..x1, y0..y1."""
-    x0, x1, y0, y1 = rect
-    x = np.asarray(x, dtype=np.float64)
-    y = np.asarray(y, dtype=np.float64)
-    r = np.asarray(r, dtype=np.float64)
-    area = (
-        _quadrant(x1 - x, y1 - y, r)
-        - _quadrant(x0 - x, y1 - y, r)
-        - _quadrant(x1 - x, y0 - y, r)
-        + _quadrant(x0 - x, y0 - y, r)
-    )
-    return np.maximum(area, 0.0)
-
-
-def solid_area(
-    x: np.ndarray,
-    y: np.ndarray,
-    r: np.ndarray,
-    region: tuple[float, float, float, float],
-    cell: tuple[float, float, float, float],
-    periodic: tuple[bool, bool] = (False, False),
-) -> float:
-    """Area of the discs inside ``region`` (within ``cell``), periodic images included
-    along a periodic direction of the cell."""
-    lx, ly = cell[1] - cell[0], cell[3] - cell[2]
-    shifts_x = (-lx, 0.0, lx) if periodic[0] else (0.0,)
-    shifts_y = (-ly, 0.0, ly) if periodic[1] else (0.0,)
-    total = 0.0
-    for dx in shifts_x:
-        for dy in shifts_y:
-            total += float(disc_rectangle_area(x + dx, y + dy, r, region).sum())
-    return total
-
-
-def porosity(
-    x: np.ndarray,
-    y: np.ndarray,
-    r: np.ndarray,
-    region: tuple[float, float, float, float],
-    cell: tuple[float, float, float, float] | None = None,
-    periodic: tuple[bool, bool] = (False, False),
-) -> float:
-    """1 - (exact solid area in ``region``) / (area of ``region``)."""
-    area = (region[1] - region[0]) * (region[3] - region[2])
-    if not area > 0:
-        return math.nan
-    return 1.0 - solid_area(x, y, r, region, cell or region, periodic) / area
 
 
 # ---------------------------------------------------------------- contacts
@@ -203,10 +126,11 @@ def _porosities(
 ) -> dict[str, float]:
     """``porosity_global`` (the cell) and ``porosity_bulk``: by the template's own function
     when its ``state.porosity`` names one (``derive.py``: ``f(particles, cell, bulk, walls)``
-    with the dump's columns, the cell's and the bulk's bounds and the wall sides), else the
-    discs' exact areas in a rectangle (:func:`porosity`)."""
+    with the dump's columns, the cell's and the bulk's bounds and the wall sides). A run
+    rendered before its template named one is computed by the function its template names
+    now (biaxial2d's ``disc_porosity``, which the core computed then)."""
     decl = record["state"]
-    name = decl.get("porosity")
+    name = decl.get("porosity") or _current_porosity_hook(record)
     if name:
         function = _template_function(run_dir, record, str(name), "state.porosity")
         try:
@@ -217,26 +141,27 @@ def _porosities(
                 run_dir, f"state.porosity: {name}() failed: {type(exc).__name__}: {exc}"
             ) from None
         return values
-    if len(cell) != 4:
-        raise StatsError(
-            run_dir / STATEPOINT_FILE,
-            "state.cell has three dimensions: the template's state.porosity must name its "
-            "function (the built-in one measures discs in a rectangle)",
-        )
-    x = particles["x"].to_numpy(np.float64)
-    y = particles["y"].to_numpy(np.float64)
-    r = particles["radius"].to_numpy(np.float64)
-    periodic = (
-        "xlo" not in walls and "xhi" not in walls,
-        "ylo" not in walls and "yhi" not in walls,
+    raise StatsError(
+        run_dir / STATEPOINT_FILE,
+        "state.porosity: the template names no porosity function (derive.py: "
+        "f(particles, cell, bulk, walls), as biaxial2d's disc_porosity)",
     )
-    rect, region = (cell[0], cell[1], cell[2], cell[3]), (bulk[0], bulk[1], bulk[2], bulk[3])
-    return {
-        "porosity_global": porosity(x, y, r, rect, rect, periodic),
-        "porosity_bulk": porosity(x, y, r, region, rect, periodic)
-        if region[1] > region[0] and region[3] > region[2]
-        else math.nan,
-    }
+
+
+def _current_porosity_hook(record: dict[str, Any]) -> str | None:
+    """The ``state.porosity`` the run's template names now (None if it names none or the
+    template cannot be loaded)."""
+    from cgscale.deck.templates import load_template_dir
+    from cgscale.errors import CgscaleError
+
+    try:
+        template = load_template_dir(
+            Path(str(record.get("template_path"))), str(record.get("template_source", "path"))
+        )
+    except (CgscaleError, OSError):
+        return None
+    name = (template.state or {}).get("porosity")
+    return str(name) if name else None
 
 
 def _template_function(run_dir: Path, record: dict[str, Any], name: str, entry: str) -> Any:

@@ -10,6 +10,8 @@ from __future__ import annotations
 import math
 from typing import Any
 
+import numpy as np
+
 from cgscale.packing import DEFAULT_LOOSE_FRACTION, default_growth_ratio
 from cgscale.physics import rayleigh_time, wave_speed
 
@@ -117,3 +119,87 @@ def contact_time(material: Any, sample: Any) -> float:
         return rayleigh_time(r, material.density, material.youngs_modulus, material.poisson_ratio)
     m_eff = 0.5 * sphere_mass(r, material.density)
     return math.pi * math.sqrt(m_eff / material.normal_stiffness)
+
+
+# ---------------------------------------------------------------- the sample's porosity
+# (state.porosity: cgscale calls disc_porosity with the particles of the state dump)
+
+
+def _p(x: np.ndarray, r: np.ndarray) -> np.ndarray:
+    """Antiderivative of sqrt(r^2 - x^2): (x sqrt(r^2 - x^2) + r^2 asin(x / r)) / 2."""
+    ratio = np.clip(x / r, -1.0, 1.0)
+    return 0.5 * (x * np.sqrt(np.maximum(r * r - x * x, 0.0)) + r * r * np.arcsin(ratio))
+
+
+def _quadrant(a: np.ndarray, b: np.ndarray, r: np.ndarray) -> np.ndarray:
+    """Area of the disc of radius r about the origin with x <= a and y <= b."""
+    a = np.clip(a, -r, r)
+    b = np.clip(b, -r, r)
+    xb = np.sqrt(np.maximum(r * r - b * b, 0.0))
+    u = np.clip(a, -xb, xb)
+    band = _p(u, r) - _p(-xb, r)  # integral of sqrt(r^2 - x^2) over [-xb, u]
+    width = u + xb
+    left = 2.0 * (_p(a, r) - _p(-r, r))  # disc area with x <= a
+    above = left - (band - b * width)  # b >= 0: everything left of a but the cap above b
+    below = band + b * width  # b < 0: the part of the band below b
+    return np.where(b >= 0.0, above, below)
+
+
+def disc_rectangle_area(x: Any, y: Any, r: Any, rect: Any) -> np.ndarray:
+    """Exact area of each disc (centre x, y, radius r) inside the rectangle x0..x1, y0..y1."""
+    x0, x1, y0, y1 = rect
+    x = np.asarray(x, dtype=np.float64)
+    y = np.asarray(y, dtype=np.float64)
+    r = np.asarray(r, dtype=np.float64)
+    area = (
+        _quadrant(x1 - x, y1 - y, r)
+        - _quadrant(x0 - x, y1 - y, r)
+        - _quadrant(x1 - x, y0 - y, r)
+        + _quadrant(x0 - x, y0 - y, r)
+    )
+    return np.maximum(area, 0.0)
+
+
+def disc_solid_area(x: Any, y: Any, r: Any, region: Any, cell: Any, periodic: Any) -> float:
+    """Area of the discs inside ``region`` (within ``cell``), periodic images included
+    along a periodic direction of the cell (``periodic``: x, y)."""
+    lx, ly = cell[1] - cell[0], cell[3] - cell[2]
+    shifts_x = (-lx, 0.0, lx) if periodic[0] else (0.0,)
+    shifts_y = (-ly, 0.0, ly) if periodic[1] else (0.0,)
+    total = 0.0
+    for dx in shifts_x:
+        for dy in shifts_y:
+            total += float(disc_rectangle_area(x + dx, y + dy, r, region).sum())
+    return total
+
+
+def disc_rectangle_porosity(x: Any, y: Any, r: Any, region: Any, cell: Any, periodic: Any) -> float:
+    """1 - (exact disc area in ``region``) / (area of ``region``)."""
+    area = (region[1] - region[0]) * (region[3] - region[2])
+    if not area > 0:
+        return math.nan
+    return 1.0 - disc_solid_area(x, y, r, region, cell, periodic) / area
+
+
+def disc_porosity(particles: Any, cell: Any, bulk: Any, walls: Any) -> dict[str, float]:
+    """The sample's porosities as discs (the monolayer's cross-section in z = 0): 1 - the
+    exact area of every disc inside the region (disc-rectangle intersections in closed form;
+    the periodic images of discs across a side that is not a wall included, so overlapping
+    discs count twice, as DEM porosities usually do) over its area, for the cell (the
+    rectangle the marker's fields give: the wall-to-wall sample) and its bulk (the cell less
+    the state's bulk_margin largest diameters along every wall)."""
+    x = np.asarray(particles["x"], dtype=np.float64)
+    y = np.asarray(particles["y"], dtype=np.float64)
+    r = np.asarray(particles["radius"], dtype=np.float64)
+    walls = set(walls)
+    periodic = (
+        "xlo" not in walls and "xhi" not in walls,
+        "ylo" not in walls and "yhi" not in walls,
+    )
+    rect, region = tuple(cell[:4]), tuple(bulk[:4])
+    return {
+        "porosity_global": disc_rectangle_porosity(x, y, r, rect, rect, periodic),
+        "porosity_bulk": disc_rectangle_porosity(x, y, r, region, rect, periodic)
+        if region[1] > region[0] and region[3] > region[2]
+        else math.nan,
+    }

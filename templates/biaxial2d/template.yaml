@@ -549,6 +549,8 @@ state:
   marker: loading_start
   particles: particles_start.dump
   cell: {xlo: xlo, xhi: xhi, ylo: ylo, yhi: yhi}
+  # the porosities: derive.py's disc_porosity (exact disc areas in the cell and its bulk)
+  porosity: disc_porosity
   walls: [xlo, xhi, ylo, yhi]
   bulk_margin: 2
   contacts: {file: contacts.dump, id1: "c_pgl[1]", id2: "c_pgl[2]", overlap: "c_pgl[7]"}

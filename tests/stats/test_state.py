@@ -11,12 +11,20 @@ import pandas as pd
 import pytest
 import yaml
 
+from cgscale.deck.templates import load_template
 from cgscale.parse.log import iter_markers
-from cgscale.stats.state import coordination, disc_rectangle_area, porosity
+from cgscale.stats.state import coordination
 from tests.conftest import ROOT, need_liggghts, run_and_report_tables
 from tests.parse.test_parse_dump import tiny_campaign  # noqa: F401  (fixture)
 
 TINY = ROOT / "tests" / "campaigns" / "tiny.yaml"
+#: the disc geometry the biaxial templates' state.porosity (disc_porosity) is made of
+DISCS = load_template("biaxial2d").functions
+disc_rectangle_area = DISCS["disc_rectangle_area"]
+
+
+def porosity(x, y, r, region, cell=None, periodic=(False, False)):
+    return DISCS["disc_rectangle_porosity"](x, y, r, region, cell or region, periodic)
 
 
 # ---------------------------------------------------------------- geometry, no LIGGGHTS
