@@ -162,13 +162,15 @@ def _obtain(
         return None
     xs, ys = x[order], y[order]
     # a curve starts one row after its marker (the boundary row is dropped) and may end one
-    # row short: an x within one row's spacing beyond either end takes that end's value
+    # row short: an x within one row's spacing beyond either end (rounding allowed for)
+    # takes that end's value
+    slack = 1.0 + 1e-6
     if at < xs[0]:
-        if xs.size < 2 or xs[0] - at > xs[1] - xs[0]:
+        if xs.size < 2 or xs[0] - at > slack * (xs[1] - xs[0]):
             return None
         at = float(xs[0])
     if at > xs[-1]:
-        if xs.size < 2 or at - xs[-1] > xs[-1] - xs[-2]:
+        if xs.size < 2 or at - xs[-1] > slack * (xs[-1] - xs[-2]):
             return None
         at = float(xs[-1])
     return Gradient(float(np.interp(at, xs, ys)), math.nan, math.nan, math.nan, len(x), "")

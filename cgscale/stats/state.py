@@ -7,8 +7,8 @@ tests' loading):
 - **porosity** of the *cell* (the box the marker's fields give: for the biaxial test the
   wall-to-wall sample) and of its *bulk*, the cell less a margin of ``bulk_margin`` largest
   diameters along every side that is a wall (the whole cell where there are no walls), by
-  the template's own function (``state.porosity``: biaxial2d's ``disc_porosity`` measures
-  discs in a rectangle, triaxial3d_periodic's spheres in a periodic box);
+  the template's own function (``state.porosity``: discs in a rectangle for a monolayer,
+  spheres in a periodic box, whatever the experiment is);
 - **coordination**: Z = 2 C / N over the particle-particle contacts C of the contact dump at
   that step and all N particles; the *mechanical* coordination excludes the rattlers,
   Z_m = (2 C - N_1) / (N - N_0 - N_1), N_0 and N_1 the particles with no and with one
@@ -128,7 +128,7 @@ def _porosities(
     when its ``state.porosity`` names one (``derive.py``: ``f(particles, cell, bulk, walls)``
     with the dump's columns, the cell's and the bulk's bounds and the wall sides). A run
     rendered before its template named one is computed by the function its template names
-    now (biaxial2d's ``disc_porosity``, which the core computed then)."""
+    now (the disc areas the core computed then moved into a template as such a function)."""
     decl = record["state"]
     name = decl.get("porosity") or _current_porosity_hook(record)
     if name:
@@ -144,7 +144,7 @@ def _porosities(
     raise StatsError(
         run_dir / STATEPOINT_FILE,
         "state.porosity: the template names no porosity function (derive.py: "
-        "f(particles, cell, bulk, walls), as biaxial2d's disc_porosity)",
+        "f(particles, cell, bulk, walls))",
     )
 
 

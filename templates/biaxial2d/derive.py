@@ -10,8 +10,6 @@ from __future__ import annotations
 import math
 from typing import Any
 
-import numpy as np
-
 from cgscale.packing import DEFAULT_LOOSE_FRACTION, default_growth_ratio
 from cgscale.physics import rayleigh_time, wave_speed
 
@@ -125,14 +123,18 @@ def contact_time(material: Any, sample: Any) -> float:
 # (state.porosity: cgscale calls disc_porosity with the particles of the state dump)
 
 
-def _p(x: np.ndarray, r: np.ndarray) -> np.ndarray:
+def _p(x: Any, r: Any) -> Any:
     """Antiderivative of sqrt(r^2 - x^2): (x sqrt(r^2 - x^2) + r^2 asin(x / r)) / 2."""
+    import numpy as np  # on first use: loading the template imports no numerics
+
     ratio = np.clip(x / r, -1.0, 1.0)
     return 0.5 * (x * np.sqrt(np.maximum(r * r - x * x, 0.0)) + r * r * np.arcsin(ratio))
 
 
-def _quadrant(a: np.ndarray, b: np.ndarray, r: np.ndarray) -> np.ndarray:
+def _quadrant(a: Any, b: Any, r: Any) -> Any:
     """Area of the disc of radius r about the origin with x <= a and y <= b."""
+    import numpy as np  # on first use: loading the template imports no numerics
+
     a = np.clip(a, -r, r)
     b = np.clip(b, -r, r)
     xb = np.sqrt(np.maximum(r * r - b * b, 0.0))
@@ -145,8 +147,10 @@ def _quadrant(a: np.ndarray, b: np.ndarray, r: np.ndarray) -> np.ndarray:
     return np.where(b >= 0.0, above, below)
 
 
-def disc_rectangle_area(x: Any, y: Any, r: Any, rect: Any) -> np.ndarray:
+def disc_rectangle_area(x: Any, y: Any, r: Any, rect: Any) -> Any:
     """Exact area of each disc (centre x, y, radius r) inside the rectangle x0..x1, y0..y1."""
+    import numpy as np  # on first use: loading the template imports no numerics
+
     x0, x1, y0, y1 = rect
     x = np.asarray(x, dtype=np.float64)
     y = np.asarray(y, dtype=np.float64)
@@ -188,6 +192,8 @@ def disc_porosity(particles: Any, cell: Any, bulk: Any, walls: Any) -> dict[str,
     discs count twice, as DEM porosities usually do) over its area, for the cell (the
     rectangle the marker's fields give: the wall-to-wall sample) and its bulk (the cell less
     the state's bulk_margin largest diameters along every wall)."""
+    import numpy as np  # on first use: loading the template imports no numerics
+
     x = np.asarray(particles["x"], dtype=np.float64)
     y = np.asarray(particles["y"], dtype=np.float64)
     r = np.asarray(particles["radius"], dtype=np.float64)

@@ -5,8 +5,6 @@ from __future__ import annotations
 import math
 from typing import Annotated, Any
 
-import numpy as np
-
 
 def compression_time(
     sample: Any, material: Any, loading: Any, preparation: Any
@@ -29,8 +27,10 @@ def compression_time(
     return 2.0 * max(shrink, 0.0) * longest / (2.0 * speed)
 
 
-def class_radii(radius_min: float, radius_max: float, classes: float) -> np.ndarray:
+def class_radii(radius_min: float, radius_max: float, classes: float) -> Any:
     """The deck's radius classes: ``classes`` radii evenly spaced from min to max."""
+    import numpy as np  # on first use: loading the template imports no numerics
+
     return np.linspace(radius_min, radius_max, int(classes))
 
 
@@ -40,6 +40,8 @@ def mean_class_volume(radius_min: float, radius_max: float, classes: float) -> f
 
 
 def sphere_volume(radius: Any) -> Any:
+    import numpy as np  # on first use: loading the template imports no numerics
+
     return 4.0 / 3.0 * math.pi * np.asarray(radius, dtype=float) ** 3
 
 

@@ -71,9 +71,14 @@ def test_a_small_silo_discharges_at_two_scale_factors(tmp_path: Path) -> None:
         point = json.loads((root / "runs" / str(run_id) / "statepoint.json").read_text())
         assert point["expected_particles"] == pytest.approx(done["atoms"], rel=0.05)
     density = pd.read_csv(root / "results" / "measures" / "bulk_density" / "samples.csv")
-    # the bed's bulk density at the opening, every run's: about (1 - porosity) rho
+    # the bed's bulk density at the opening, every run's: the deck's mass over W T z_top is
+    # (1 - porosity) rho of the state's bed (the silo up to the top sphere), to within the
+    # one thermo row between them; a random packing's at h = 1 (at h = 2 the bed is six
+    # spheres deep and its rough top counts: porosity 0.58 wall to top, 0.38-0.40 inside)
     assert len(density) == 4
-    assert (density["gradient_kg_per_m3"].between(1200, 1800)).all()
+    rho_b = density["gradient_kg_per_m3"]
+    assert rho_b.to_numpy() == pytest.approx(2500.0 * (1.0 - density["porosity_global"]), rel=0.01)
+    assert rho_b[density.h == 1].between(1200, 1800).all()
     # the orifice is 8 diameters wide at h = 1 and 4 at h = 2: coarse graining slows the
     # discharge (Beverloo's empty annulus k d grows with d)
     rates = samples.groupby("h")["gradient_kg_per_s"].mean()
