@@ -64,6 +64,7 @@ SCRIPTS = [
         ["triaxial3d/windows.md", "triaxial3d/windows.csv"],
     ),
     ("triaxial3d/summary.py", [], ["triaxial3d/summary.md"]),
+    ("paper/rate_windows.py", [], ["paper/rate/windows.md", "paper/rate/windows.csv"]),
     (
         "hopper/beverloo.py",
         ["RESULTS/hopper/beverloo"],
