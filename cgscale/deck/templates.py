@@ -374,7 +374,23 @@ def _load(path: Path, digest: str, source: str) -> Template:
     check_names(template, reader)
     check_dimensions(template, reader)
     check_hooks(reader, template.state, template.functions)
+    _check_dimension_count(template, reader)
     return template
+
+
+def _check_dimension_count(template: Template, reader: Reader) -> None:
+    """``run.dimension``, when given, is a constant 2 or 3 (the cost law's exponent)."""
+    from cgscale.deck.expressions import ExpressionError, evaluate
+
+    text = template.run.get("dimension")
+    if text is None:
+        return
+    try:
+        value = evaluate(str(text), {})
+    except ExpressionError:
+        value = None
+    if isinstance(value, bool) or value not in (2, 3):
+        raise reader.fail("run.dimension", f"{text!r}: 2 (a monolayer) or 3 (a volume), a number")
 
 
 def _completion(raw: dict[str, Any], reader: Reader) -> dict[str, str]:

@@ -158,6 +158,7 @@ def test_an_edit_of_the_template_changes_the_run_ids(tmp_path: Path) -> None:
         (lambda t: t["verify"].update(measur="x"), "verify.measur: unknown key"),
         (lambda t: t["packing"]["radius"].update(maximum=1), "packing.radius.maximum: unknown"),
         (lambda t: t["phases"].update(loading="three"), "phases.loading: the value of"),
+        (lambda t: t["run"].update(dimension=4), "run.dimension: '4': 2 (a monolayer) or 3"),
         # a function a section names must be in derive.py and take what cgscale passes
         (
             lambda t: t["state"].update(porosity="nope"),

@@ -293,3 +293,21 @@ def test_the_cost_law_counts_the_dimensions_the_particles_fill() -> None:
     assert particle_dimension({"state": {"cell": cell3}}) == 3
     assert particle_dimension({"state": {"cell": {"xlo": "a", "xhi": "b"}}}) == 2
     assert particle_dimension(None) == 2
+
+
+def test_a_template_says_its_dimension_in_run(tmp_path: Path) -> None:
+    """``run.dimension`` wins over the state cell: a 3D template saying 2 is costed as a
+    monolayer (and one saying 4 is refused when it loads: tests/deck/test_templates.py)."""
+    import yaml
+
+    from cgscale.stats.build import particle_dimension
+    from tests.conftest import ROOT
+
+    folder = tmp_path / "mine"
+    shutil.copytree(ROOT / "templates" / "hopper3d", folder)
+    raw = yaml.safe_load((folder / "template.yaml").read_text())
+    raw["run"]["dimension"] = 2  # its state cell is 3D; the declaration wins
+    (folder / "template.yaml").write_text(yaml.safe_dump(raw, sort_keys=False))
+    record = {"template_path": str(folder), "state": raw["state"]}
+    assert particle_dimension(record) == 2
+    assert particle_dimension({"state": raw["state"]}) == 3  # no template: the cell's
