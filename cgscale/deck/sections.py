@@ -89,7 +89,8 @@ class StateSection(_Strict):
     basis: str | None = None
     porosity: str | None = None
     """A function of the template's ``derive.py``, ``f(particles, cell, bulk, walls)`` ->
-    ``{"porosity_global", "porosity_bulk"}``; without one the built-in discs in a rectangle."""
+    ``{"porosity_global", "porosity_bulk"}``: how the sample's porosities are computed (the
+    core has no default: discs, spheres, a cell or a bed are the template's to say)."""
 
 
 # ---------------------------------------------------------------- the others

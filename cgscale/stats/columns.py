@@ -58,6 +58,20 @@ def is_gradient_column(name: str) -> bool:
     )
 
 
+def value_column(frame: pd.DataFrame) -> str:
+    """The column of a measure's per-run value in a ``samples.csv``: ``gradient`` or
+    ``gradient_<unit>`` (not its standard error nor its cross-check series)."""
+    names = [
+        c
+        for c in frame.columns
+        if c == "gradient"
+        or (c.startswith("gradient_") and not c.startswith(("gradient_se", "gradient_thermo")))
+    ]
+    if len(names) != 1:
+        raise ValueError(f"no single value column among {list(frame.columns)}")
+    return names[0]
+
+
 def with_gradient_units(frame: pd.DataFrame, unit: str) -> pd.DataFrame:
     """``frame`` with every gradient column named with ``unit`` (a copy; bare names kept
     where the unit is dimensionless)."""

@@ -262,3 +262,31 @@ def test_a_run_without_its_particle_dump_keeps_the_report(
     assert samples.loc[broken.name, "gradient_N"] > 0
     assert any("without a recorded sample state" in n for n in summary.notes)
     assert not (broken / "state.json").exists()
+
+
+@pytest.mark.liggghts
+def test_a_run_recorded_before_its_template_named_a_porosity_function(
+    tiny_campaign: Path,  # noqa: F811
+    tmp_path: Path,
+) -> None:
+    """A run whose statepoint.json has no state.porosity (rendered before the template
+    named one) gets the porosities of the function its template names now, the same as a
+    run that names it; with no template to ask, one line says what is missing."""
+    import shutil
+
+    from cgscale.stats.errors import StatsError
+    from cgscale.stats.state import sample_state
+
+    run = tmp_path / "run"
+    shutil.copytree(sorted((tiny_campaign / "runs").iterdir())[0], run)
+    current = sample_state(run)
+    record = json.loads((run / "statepoint.json").read_text())
+    assert record["state"].pop("porosity") == "disc_porosity"
+    (run / "statepoint.json").write_text(json.dumps(record))
+    old = sample_state(run)
+    for key in ("porosity_global", "porosity_bulk"):
+        assert old[key] == current[key]
+    record["template_path"] = str(tmp_path / "no_template_here")
+    (run / "statepoint.json").write_text(json.dumps(record))
+    with pytest.raises(StatsError, match="names no porosity function"):
+        sample_state(run)

@@ -125,13 +125,32 @@ def compare(points: dict[str, pd.DataFrame], reference: str, column: str) -> pd.
     return pd.DataFrame(rows)
 
 
+def rate_criterion_met(change: float, lo: float, hi: float) -> bool:
+    """Item 4's rate criterion: the change's interval includes 0 and it is at most 3 %."""
+    return lo <= 0.0 <= hi and abs(change) <= RATE_MAX_CHANGE
+
+
+def campaign_point(folder: Path) -> str:
+    """The point a swept campaign file (the one ``*.yaml`` in ``folder``) runs unswept: its
+    own value of the swept key, as :func:`point_value` names the points (``0.001 1/s``)."""
+    import yaml
+
+    (campaign,) = sorted(folder.glob("*.yaml"))
+    raw = yaml.safe_load(campaign.read_text(encoding="utf-8"))
+    (key,) = raw["sweep"]
+    value: object = raw
+    for part in key.split("."):
+        value = value[part]  # type: ignore[index]
+    return str(value)
+
+
 def verdicts(table: pd.DataFrame, criterion: str) -> list[str]:
     """The criterion of item 4 per point and h, in words."""
     lines = []
     for _, row in table[table["point"] != table["reference"]].iterrows():
         inside = row["change_lo"] <= 0.0 <= row["change_hi"]
         if criterion == "rate":
-            ok = inside and abs(row["change"]) <= RATE_MAX_CHANGE
+            ok = rate_criterion_met(row["change"], row["change_lo"], row["change_hi"])
             lines.append(
                 f"- h = {_h(row['h'])}: {row['point']} against {row['reference']}: "
                 f"{row['change']:+.2%} [{row['change_lo']:+.2%}, {row['change_hi']:+.2%}] "

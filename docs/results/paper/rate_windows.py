@@ -24,7 +24,6 @@ from cgscale.stats.curve import least_squares
 
 HERE = Path(__file__).resolve().parent
 FOLDER = HERE / "rate"
-REFERENCE = "0.001 1/s"
 WINDOW_ENDS = (0.001, 0.002)
 SERIES = "fn_mean_N"
 
@@ -51,6 +50,7 @@ def gradients(curves: pd.DataFrame, end: float) -> pd.Series:
 
 def main() -> None:
     paired = _paired()
+    reference = paired.campaign_point(FOLDER)  # the campaign's own rate, 0.001 1/s
     rows = []
     for end in WINDOW_ENDS:
         frames = {}
@@ -59,12 +59,12 @@ def main() -> None:
             curves = pd.read_csv(point / "curves.csv.gz")
             samples["gradient_N"] = gradients(curves, end)
             frames[paired.point_value(point.name)] = samples.reset_index()
-        table = paired.compare(frames, REFERENCE, "gradient_N")
+        table = paired.compare(frames, reference, "gradient_N")
         rows.append(table[table.point != table.reference].assign(window_end=end))
     table = pd.concat(rows, ignore_index=True)
     table.to_csv(FOLDER / "windows.csv", index=False, float_format="%.6g")
     lines = [
-        f"# The rate check per window: half the rate against {REFERENCE}, paired",
+        f"# The rate check per window: half the rate against {reference}, paired",
         "",
         "Written by `docs/results/paper/rate_windows.py` from `points/*/samples.csv` and",
         "`points/*/curves.csv.gz`: each run's gradient of the average contact force (thermo)",
@@ -76,12 +76,8 @@ def main() -> None:
         "|---|---|---|---|---|",
     ]
     for _, row in table.iterrows():
-        inside = row.change_lo <= 0.0 <= row.change_hi
-        verdict = (
-            ("met" if inside and abs(row.change) <= paired.RATE_MAX_CHANGE else "NOT met")
-            if row.h == "all"
-            else "-"
-        )
+        met = paired.rate_criterion_met(row.change, row.change_lo, row.change_hi)
+        verdict = ("met" if met else "NOT met") if row.h == "all" else "-"
         lines.append(
             f"| [0, {row.window_end:.1%}] | {paired._h(row.h)} | {row.n_pairs} | "
             f"{row.change:+.2%} [{row.change_lo:+.2%}, {row.change_hi:+.2%}] | {verdict} |"

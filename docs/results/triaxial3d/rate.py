@@ -19,9 +19,10 @@ from pathlib import Path
 import pandas as pd
 from scipy import stats
 
+from cgscale.stats.columns import value_column
+
 HERE = Path(__file__).resolve().parent
 FOLDER = HERE / "rate"
-REFERENCE = "0.5 1/s"
 
 
 def _paired() -> object:
@@ -32,22 +33,9 @@ def _paired() -> object:
     return module
 
 
-def value_column(frame: pd.DataFrame) -> str:
-    """The measure's value column: ``gradient`` or ``gradient_<unit>`` (not its se or
-    cross-check series)."""
-    names = [
-        c
-        for c in frame.columns
-        if c == "gradient"
-        or (c.startswith("gradient_") and not c.startswith(("gradient_se", "gradient_thermo")))
-    ]
-    if len(names) != 1:
-        raise SystemExit(f"no single value column among {list(frame.columns)}")
-    return names[0]
-
-
 def main() -> None:
     paired = _paired()
+    reference = paired.campaign_point(FOLDER)  # the study's rate, 0.5 1/s
     points = sorted((FOLDER / "points").glob("*"))
     if not points:
         raise SystemExit(f"{FOLDER}/points: none")
@@ -59,10 +47,10 @@ def main() -> None:
             for p in points
         }
         column = value_column(next(iter(frames.values())))
-        table = paired.compare(frames, REFERENCE, column)
+        table = paired.compare(frames, reference, column)
         # the measure's own 95 % interval of its mean over the seeds at the reference rate,
         # relative (per h; pooled: the narrowest h's): what the change is set against
-        ref = frames[REFERENCE].groupby("h")[column]
+        ref = frames[reference].groupby("h")[column]
         spread = {
             h: stats.t.ppf(0.975, len(g) - 1) * g.std(ddof=1) / (len(g) ** 0.5 * abs(g.mean()))
             for h, g in ref
@@ -75,14 +63,15 @@ def main() -> None:
     table = table[table["point"] != table["reference"]]
     table.to_csv(FOLDER / "paired.csv", index=False, float_format="%.6g")
     lines = [
-        f"# Every measure at half the rate, against {REFERENCE}, on the same samples",
+        f"# Every measure at half the rate, against {reference}, on the same samples",
         "",
         "Written by `docs/results/triaxial3d/rate.py` from `points/*/measures/*/samples.csv`.",
         "Change: mean(measure at the point) / mean(measure at the reference) - 1 over the",
         "seeds of each h, 95 % t-interval of the paired ratio; h = all: the mean of every",
         "pair's own change over all h (one rate effect at every h). Criterion (the 2D study's):",
         "the pooled interval includes 0 and the change is at most 3 %. Beside it, the measure's",
-        "own 95 % interval (half-width, relative) of its mean over the seeds at 0.5 1/s (pooled:",
+        f"own 95 % interval (half-width, relative) of its mean over the seeds at {reference} "
+        "(pooled:",
         "the narrowest h's), and whether the change is smaller than that.",
         "",
         "| measure | point | h | pairs | same preparation | change [95 %] | own interval "
@@ -90,9 +79,8 @@ def main() -> None:
         "|---|---|---|---|---|---|---|---|---|",
     ]
     for _, row in table.iterrows():
-        inside = row["change_lo"] <= 0.0 <= row["change_hi"]
-        small = abs(row["change"]) <= paired.RATE_MAX_CHANGE
-        verdict = "met" if inside and small else "NOT met"
+        met = paired.rate_criterion_met(row["change"], row["change_lo"], row["change_hi"])
+        verdict = "met" if met else "NOT met"
         lines.append(
             f"| {row['measure']} | {row['point']} | {paired._h(row['h'])} | {row['n_pairs']} | "
             f"{'yes' if row['same_preparation'] else 'NO'} | {row['change']:+.2%} "

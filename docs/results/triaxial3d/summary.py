@@ -17,19 +17,9 @@ from pathlib import Path
 import pandas as pd
 
 from cgscale.stats.bias_model import smallest_detectable
+from cgscale.stats.columns import value_column
 
 HERE = Path(__file__).resolve().parent
-
-
-def value_column(frame: pd.DataFrame) -> str:
-    names = [
-        c
-        for c in frame.columns
-        if c == "gradient"
-        or (c.startswith("gradient_") and not c.startswith(("gradient_se", "gradient_thermo")))
-    ]
-    assert len(names) == 1, frame.columns
-    return names[0]
 
 
 def main() -> None:

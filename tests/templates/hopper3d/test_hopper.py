@@ -15,7 +15,7 @@ from typer.testing import CliRunner
 
 from cgscale.cli import app
 from cgscale.stats.curve import read_curve
-from tests.conftest import need_liggghts
+from tests.conftest import need_liggghts, run_and_report_tables, write_yaml
 
 CAMPAIGN = {
     "campaign": "hop",
@@ -45,11 +45,7 @@ def test_the_template_is_listed_and_loads() -> None:
 @pytest.mark.liggghts
 def test_a_small_silo_discharges_at_two_scale_factors(tmp_path: Path) -> None:
     need_liggghts()
-    campaign = tmp_path / "hop.yaml"
-    campaign.write_text(yaml.safe_dump(CAMPAIGN, sort_keys=False))
-    result = CliRunner().invoke(app, ["run", str(campaign), "--out", str(tmp_path / "out")])
-    assert result.exit_code == 0, result.output
-    root = tmp_path / "out" / "hop"
+    root = run_and_report_tables(write_yaml(tmp_path / "hop.yaml", CAMPAIGN), tmp_path / "out")
     samples = pd.read_csv(root / "results" / "samples.csv").set_index("run_id")
     assert sorted(samples["h"]) == [1.0, 1.0, 2.0, 2.0]
     for run_id, row in samples.iterrows():

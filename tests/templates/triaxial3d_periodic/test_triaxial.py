@@ -10,12 +10,11 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 import pytest
-import yaml
 from typer.testing import CliRunner
 
 from cgscale.cli import app
 from cgscale.stats.curve import read_curve
-from tests.conftest import need_liggghts
+from tests.conftest import need_liggghts, run_and_report_tables, write_yaml
 
 MEASURES = {
     "average_contact_force",
@@ -106,11 +105,7 @@ def _union_porosity(xyz: np.ndarray, r: np.ndarray, lo: np.ndarray, length: np.n
 @pytest.mark.liggghts
 def test_a_small_triaxial_campaign_at_two_scale_factors(tmp_path: Path) -> None:
     need_liggghts()
-    campaign = tmp_path / "tri.yaml"
-    campaign.write_text(yaml.safe_dump(CAMPAIGN, sort_keys=False))
-    result = CliRunner().invoke(app, ["run", str(campaign), "--out", str(tmp_path / "out")])
-    assert result.exit_code == 0, result.output
-    root = tmp_path / "out" / "tri"
+    root = run_and_report_tables(write_yaml(tmp_path / "tri.yaml", CAMPAIGN), tmp_path / "out")
     results = root / "results"
     samples = pd.read_csv(results / "samples.csv").set_index("run_id")
     assert sorted(samples["h"]) == [1.0, 2.0]
