@@ -1,10 +1,17 @@
 """Expand a campaign into its run matrix: one run per sweep point x rule x scale factor x seed.
 
-Each run's identity is its *statepoint*: the rule, the mode, the scale factor,
-the seed and campaign seed, the template's name and content hash, and every
-scaled deck parameter. The run id is a hash of the canonical JSON of that
-statepoint (sorted keys, floats written by ``repr`` so they round-trip), so a
-change to the spec or the template that changes a run gives it a new id.
+Each run's identity is its *statepoint*: the mode, the scale factor, the seed and
+campaign seed, the template's name and content hash, and every scaled deck parameter.
+The run id is a hash of the canonical JSON of that statepoint (sorted keys, floats
+written by ``repr`` so they round-trip), so a change to the spec or the template that
+changes a run gives it a new id.
+
+The rule is not part of it: a rule acts on a run only through the parameters it scales,
+so two rules that give a run the same parameters give the same simulation, and the run
+matrix has one run for both (every rule's h = 1 run of a seed; and, for example, the
+exact laws with gravity kept and ``liggghts_pfm``, whose factors differ only in what the
+template does not use). :func:`expand` keeps a row per rule (each rule's study reads the
+run); :func:`unique_runs` is what is rendered and dispatched, once per run id.
 """
 
 from __future__ import annotations
@@ -12,7 +19,7 @@ from __future__ import annotations
 import hashlib
 import json
 import math
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from typing import Any
 
 from cgscale.deck.parameters import (
@@ -67,6 +74,9 @@ class RunPlan:
     """The sweep point of the run (``{}`` without a sweep)."""
     spec: CampaignSpec | None = field(default=None, repr=False, compare=False)
     """The campaign of the run's sweep point (the campaign itself without a sweep)."""
+    rules: tuple[str, ...] = ()
+    """Every rule of the campaign whose study this run is (its own first), the rules that
+    give it the same parameters: set by :func:`expand`; ``(rule,)`` when unset."""
 
     @property
     def quasi_static(self) -> bool:
@@ -87,6 +97,7 @@ class RunPlan:
             "inertial_number": None if math.isnan(self.inertial_number) else self.inertial_number,
             "planned_steps": self.planned_steps,
             "point": dict(self.point),
+            "rules": list(self.rules or (self.rule,)),
         }
 
 
@@ -126,10 +137,9 @@ def plan_run(
         mode,
         template=template.name,
     )
-    statepoint = {
+    statepoint = {  # no rule: a rule reaches the run only through ``params``
         "template": template.name,
         "template_hash": template.content_hash,
-        "rule": rule.name,
         "mode": mode.value,
         "factor": float(h),
         "seed": int(seed),
@@ -164,16 +174,36 @@ def plan_run(
 
 
 def expand(spec: CampaignSpec) -> list[RunPlan]:
-    """Every run of the campaign, ordered by rule, scale factor, seed as in the spec."""
+    """Every (sweep point, rule, scale factor, seed) of the campaign, in that order as in
+    the spec; rows of different rules with the same parameters share their run id (and
+    list each other's rules in :attr:`RunPlan.rules`)."""
     template = template_of(spec)
     counts = getattr(spec, "_seed_counts", None) or {}
-    return [
+    plans = [
         plan_run(point_spec, template, rule, h, seed, point)
         for point, point_spec in spec.points()
         for rule in spec.rule
         for h in spec.scale_factors
         for seed in seeds_of(spec, counts.get(seed_key(rule, point, h)))
     ]
+    rules: dict[str, list[str]] = {}
+    for plan in plans:
+        rules.setdefault(plan.run_id, []).append(plan.rule)
+    return [
+        replace(plan, rules=(plan.rule, *(r for r in rules[plan.run_id] if r != plan.rule)))
+        for plan in plans
+    ]
+
+
+def unique_runs(plans: list[RunPlan]) -> list[RunPlan]:
+    """One plan per run id, the first of the matrix: what is rendered and run."""
+    seen: set[str] = set()
+    out = []
+    for plan in plans:
+        if plan.run_id not in seen:
+            seen.add(plan.run_id)
+            out.append(plan)
+    return out
 
 
 def seed_key(rule: str, point: dict[str, Any], h: float) -> str:

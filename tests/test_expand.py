@@ -143,3 +143,42 @@ def test_inertial_number(smoke) -> None:
     expected = 0.01 * 0.06 * math.sqrt(2650.0 / 1e5)
     assert plan.inertial_number == pytest.approx(expected, rel=1e-12)
     assert plan.quasi_static
+
+
+def test_rules_with_the_same_parameters_share_a_run(smoke_text: str, tmp_path: Path) -> None:
+    from cgscale.deck.render import render_campaign
+    from cgscale.dispatch.plan import plan_campaign
+    from cgscale.expand import unique_runs
+
+    one = expand(parse_campaign(smoke_text))
+    text = smoke_text.replace("rule: exact ", "rule: [exact, sakai_cgm, spa] ")
+    assert text != smoke_text
+    spec = parse_campaign(text)
+    plans = expand(spec)
+    assert len(plans) == 3 * 2 * 3
+    by_id: dict[str, list[str]] = {}
+    for p in plans:
+        by_id.setdefault(p.run_id, []).append(p.rule)
+    # at h = 1 every factor is 1: one run per seed serves the three rules ...
+    at1 = {p.run_id for p in plans if p.factor == 1.0}
+    assert len(at1) == 3 and all(sorted(by_id[r]) == ["exact", "sakai_cgm", "spa"] for r in at1)
+    # ... at h = 2 the rules scale differently: a run each
+    at2 = [p for p in plans if p.factor == 2.0]
+    assert len({p.run_id for p in at2}) == 9
+    assert {p.rules for p in at2} == {("exact",), ("sakai_cgm",), ("spa",)}
+    for p in plans:
+        assert p.rules[0] == p.rule and sorted(p.rules) == sorted(by_id[p.run_id])
+    # the single-rule campaign's runs are among them: adding rules reruns nothing
+    assert {p.run_id for p in one} <= set(by_id)
+    assert [p.run_id for p in plans if p.rule == "exact"] == [p.run_id for p in one]
+    # rendered and dispatched once per run id; campaign.json keeps a row per rule
+    unique = unique_runs(plans)
+    assert len(unique) == 12 and len({p.run_id for p in unique}) == 12
+    rendered = render_campaign(spec, tmp_path)
+    assert [r.plan.run_id for r in rendered] == [p.run_id for p in unique]
+    assert len(list((tmp_path / "smoke" / "runs").iterdir())) == 12
+    index = json.loads((tmp_path / "smoke" / "campaign.json").read_text())
+    assert [(r["run_id"], r["rule"]) for r in index["runs"]] == [(p.run_id, p.rule) for p in plans]
+    planned = plan_campaign(spec, tmp_path)
+    assert [p.run_id for p in planned] == [p.run_id for p in unique]
+    assert all(p.action == "run" for p in planned)

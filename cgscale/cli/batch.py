@@ -111,9 +111,9 @@ def submit_command(
         root = out / spec.campaign
         log_campaign(root)
         if dry_run:  # nothing rendered: the run ids come from the run matrix
-            from cgscale.expand import expand
+            from cgscale.expand import expand, unique_runs
 
-            plans = expand(spec)
+            plans = unique_runs(expand(spec))
         else:
             from cgscale.deck.render import render_campaign
 

@@ -61,7 +61,11 @@ def expand(
 
 
 def _expand_table(spec: Any, plans: list[Any]) -> None:
-    table = Table(title=f"campaign {spec.campaign}: {len(plans)} runs ({spec.mode.value})")
+    distinct = len({p.run_id for p in plans})
+    shared = ""
+    if distinct < len(plans):
+        shared = f", {distinct} distinct: rules with the same parameters share a run"
+    table = Table(title=f"campaign {spec.campaign}: {len(plans)} runs ({spec.mode.value}{shared})")
     columns = ["run id", "rule", "h", "seed", "LIGGGHTS seed", "particles", "dt (s)"]
     columns += ["steps (at most)", "inertial no."]
     for column in columns:

@@ -31,7 +31,7 @@ from cgscale.deck.parameters import (
 )
 from cgscale.deck.templates import Template
 from cgscale.errors import TemplateError
-from cgscale.expand import RunPlan, expand, template_of
+from cgscale.expand import RunPlan, expand, template_of, unique_runs
 from cgscale.fileio import batched_sync, write_text_atomic
 from cgscale.layout import RUNS_DIR, RunDir, run_path, write_index, write_statepoint
 from cgscale.scaling.engine import Mode
@@ -303,16 +303,21 @@ def campaign_dir(out: Path, spec: CampaignSpec) -> Path:
 
 
 def render_campaign(spec: CampaignSpec, out: Path) -> list[Rendered]:
-    """Render every run of the campaign under ``out/<campaign>/runs/``."""
+    """Render every run of the campaign under ``out/<campaign>/runs/``, once per run id
+    (rules that give a run the same parameters share it); ``campaign.json`` keeps a row
+    per rule."""
     root = campaign_dir(out, spec)
     (root / RUNS_DIR).mkdir(parents=True, exist_ok=True)
+    plans = expand(spec)
     with batched_sync():  # every file written here fsynced at once, before any run starts
-        rendered = [render_run(spec, plan, run_path(root, plan.run_id)) for plan in expand(spec)]
+        rendered = [
+            render_run(spec, plan, run_path(root, plan.run_id)) for plan in unique_runs(plans)
+        ]
         index = {
             "campaign": spec.campaign,
             "cgscale_version": __version__,
             "spec": spec.model_dump(mode="json"),
-            "runs": [r.plan.to_json() for r in rendered],
+            "runs": [plan.to_json() for plan in plans],
         }
         write_index(root, index)
     return rendered

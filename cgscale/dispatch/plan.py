@@ -18,7 +18,7 @@ from cgscale.dispatch.prepared import PREPARED_DIR, key_state, preparation_key
 from cgscale.dispatch.records import STATEPOINT, read_record
 from cgscale.dispatch.run_one import check_done
 from cgscale.dispatch.state import RunState, run_status
-from cgscale.expand import RunPlan, expand
+from cgscale.expand import RunPlan, expand, unique_runs
 from cgscale.spec.models import CampaignSpec
 
 ACTIONS = ("run", "done", "running", "error", "stale")
@@ -118,9 +118,10 @@ def _with_prepared(
 
 
 def plan_campaign(spec: CampaignSpec, out: Path) -> list[PlannedRun]:
-    """The campaign's runs in expansion order, then the stale run directories."""
+    """The campaign's runs in expansion order (once per run id: rules that give a run the
+    same parameters share it), then the stale run directories."""
     runs_root = Path(out) / spec.campaign / "runs"
-    plans = expand(spec)
+    plans = unique_runs(expand(spec))
     current = {p.run_id for p in plans}
     planned = _with_prepared(
         spec, plans, [_planned(p, runs_root / p.run_id) for p in plans], runs_root

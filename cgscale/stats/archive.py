@@ -97,13 +97,15 @@ class Archive:
         if spec is None:
             raise StatsError(self.folder, f"measure {settings.measure.name} has no curve spec")
         rows = []
-        for run_id, curve in self.curves.groupby("run_id", sort=False):
+        # a run shared by rules (the same parameters) has its curve once per rule
+        keys = [k for k in ("run_id", "rule") if k in self.curves.columns]
+        for key, curve in self.curves.groupby(keys, sort=False):
             fit = fit_measure(
                 curve.reset_index(drop=True), spec, settings.window, series=settings.series
             )
             rows.append(
                 {
-                    "run_id": run_id,
+                    **dict(zip(keys, key if isinstance(key, tuple) else (key,), strict=True)),
                     "gradient": fit.value,
                     "r2": fit.r2,
                     "n_points": fit.n_points,
@@ -111,7 +113,7 @@ class Archive:
                 }
             )
         runs = self.samples[[c for c in RUN_COLUMNS if c in self.samples.columns]]
-        return runs.merge(pd.DataFrame(rows), on="run_id", how="inner")
+        return runs.merge(pd.DataFrame(rows), on=keys, how="inner")
 
 
 def refit_hmax(
@@ -136,7 +138,8 @@ def refit_hmax(
         samples = archive.measure_samples(settings)
         if check and name == archive.primary:
             column = _value_column(archive.samples)
-            merged = samples.merge(archive.samples[["run_id", column]], on="run_id")
+            keys = [k for k in ("run_id", "rule") if k in samples.columns]
+            merged = samples.merge(archive.samples[[*keys, column]], on=keys)
             if len(merged) != len(archive.samples) or not np.allclose(
                 merged["gradient"], merged[column], rtol=1e-9, atol=0
             ):

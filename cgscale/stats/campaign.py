@@ -373,7 +373,10 @@ def analyse_runs(
             continue
         run_dir = run_path(campaign_dir, entry.run_id)
         try:
-            curve = curves_cache.get(entry.run_id) if curves_cache is not None else None
+            seen = entry.run_id in curves  # a run shared by rules: read once
+            curve = curves.get(entry.run_id)
+            if curve is None and curves_cache is not None:
+                curve = curves_cache.get(entry.run_id)
             if curve is None:
                 curve = _parsed(run_dir, "curve", build_curve)
             measure = settings.measure.spec
@@ -388,7 +391,7 @@ def analyse_runs(
             reason = " ".join(str(exc).split())
             out.append(RunEntry(**{**entry.to_json(), "status": "unusable", "reason": reason}))
             continue
-        if write:
+        if write and not seen:
             write_curve(run_dir, curve)
         curves[entry.run_id] = curve
         out.append(entry)

@@ -13,6 +13,8 @@ def bed_porosity(particles, cell, bulk, walls):
 
     def porosity(box):
         x0, x1, y0, y1, z0, z1 = box
+        if min(x1 - x0, y1 - y0, z1 - z0) <= 0.0:
+            return math.nan  # no bulk: the silo is less than three diameters thick
         inside = particles[
             particles.x.between(x0, x1) & particles.y.between(y0, y1) & particles.z.between(z0, z1)
         ]

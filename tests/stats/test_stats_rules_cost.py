@@ -1,7 +1,8 @@
 """Rules as an axis (rules.csv) and the cost table (cost.csv) on a real two-rule campaign.
 
 The session fixture runs ``tests/campaigns/tiny.yaml`` with rules [exact, sakai_cgm], h = 1, 2
-and 2 seeds (8 runs, two at a time). The expected numbers are recomputed here from
+and 2 seeds: 8 rows of the run matrix, 6 simulations (two at a time), because at h = 1 every
+factor is 1 and the two rules share the run. The expected numbers are recomputed here from
 samples.csv, DONE.json and statepoint.json with plain pandas, and the scaling laws are the
 textbook ones written out by hand (exact: force h^2, time step h; Sakai's CGM: force h^3,
 time step h^(3/2)), not taken from the code under test.
@@ -48,7 +49,7 @@ def _run_all(root: Path) -> Path:
     spec_path = root / "tiny2.yaml"
     spec_path.write_text(text, encoding="utf-8")
     rendered = render_campaign(load_campaign(spec_path), root / "out")
-    assert len(rendered) == 8
+    assert len(rendered) == 6  # 8 rows; each seed's h = 1 run serves both rules
     with ThreadPoolExecutor(max_workers=2) as pool:
         outcomes = list(pool.map(lambda r: run_one(r.run_dir, timeout=300), rendered))
     for r, outcome in zip(rendered, outcomes, strict=True):
@@ -82,9 +83,11 @@ def results(campaign: Path, name: str) -> pd.DataFrame:
 
 
 def run_records(campaign: Path) -> pd.DataFrame:
-    """One row per run directory with a DONE.json, read plainly."""
+    """One row per row of the run matrix (``campaign.json``) whose run has a DONE.json,
+    read plainly: a run two rules share is a row of each."""
     rows = []
-    for run_dir in sorted((campaign / "runs").iterdir()):
+    for plan in json.loads((campaign / "campaign.json").read_text())["runs"]:
+        run_dir = campaign / "runs" / plan["run_id"]
         done_path = run_dir / "DONE.json"
         if not done_path.is_file():
             continue
@@ -92,7 +95,7 @@ def run_records(campaign: Path) -> pd.DataFrame:
         sp = json.loads((run_dir / "statepoint.json").read_text())
         rows.append(
             {
-                "rule": sp["rule"],
+                "rule": plan["rule"],
                 "h": sp["factor"],
                 "wall_s": done["wall_s"],
                 "steps": done["steps"],
@@ -159,9 +162,15 @@ def test_rules_csv_recomputed_from_samples(reported: Path) -> None:
         eps = 1e-9 * err.max()
         assert err.min() - eps <= row["ci_lo"] <= row["mean_err"] <= row["ci_hi"]
         assert row["ci_hi"] <= err.max() + eps
-    # at h = 1 every rule runs the same deck (every factor is 1): the same gradients
+    # at h = 1 every factor is 1: the rules share the run, so the same gradients
     ref = rules[rules["h"] == 1.0].set_index("rule")["reference_mean_N"]
-    assert ref["sakai_cgm"] == pytest.approx(ref["exact"], rel=1e-6)
+    assert ref["sakai_cgm"] == ref["exact"]
+    at1 = samples[samples["h"] == 1.0]
+    assert sorted(at1.groupby("run_id")["rule"].apply(sorted)) == [list(RULES)] * 2
+    assert len(set(samples["run_id"])) == 6
+    plans = json.loads((reported / "campaign.json").read_text())["runs"]
+    assert {tuple(p["rules"]) for p in plans if p["factor"] == 1.0} == {RULES, RULES[::-1]}
+    assert {tuple(p["rules"]) for p in plans if p["factor"] == 2.0} == {("exact",), ("sakai_cgm",)}
     md = (reported / "results" / "rules.md").read_text()
     assert "| sakai_cgm | 2 | 8 (h^3) |" in md and "| exact | 2 | 4 (h^2) |" in md
 
@@ -172,7 +181,7 @@ def test_rules_csv_recomputed_from_samples(reported: Path) -> None:
 def test_cost_csv_recomputed_from_done_json(reported: Path) -> None:
     runs = run_records(reported)
     cost = results(reported, "cost.csv")
-    assert len(runs) == 8 and len(cost) == 4
+    assert len(runs) == 8 and len(cost) == 4  # the shared h = 1 runs count in each rule's
     runs["work"] = runs["n_particles"] * runs["steps"]
     means = runs.groupby(["rule", "h"]).agg(
         wall=("wall_s", "mean"),
