@@ -37,7 +37,7 @@ import pandas as pd
 
 from cgscale.stats.bias_model import MODEL_COLUMNS, Study, fit_models, slope_bound, t_quantile
 from cgscale.stats.campaign import Settings, is_reference, reference_means
-from cgscale.stats.curve import number_or_dash
+from cgscale.stats.markdown import number_or_dash, table
 from cgscale.stats.precision import bootstrap_ci
 
 #: The bootstrap interval of the bias is given from this many samples on.
@@ -226,21 +226,29 @@ def hmax_markdown(frame: pd.DataFrame) -> str:
         "|a| of the wider interval. se(a) without the reference (errors taken as independent) "
         "is shown for comparison only. 'extrapolated': beyond the largest h tested.",
         "",
-        "| measure | rule | eps | samples h > 1 (h = 1) | slope a [1/h] | se(a) | 95 % delta | "
-        "95 % bootstrap | se(a) independent | h_max | h_max_lower | largest h tested | "
-        "interval |",
-        "|---|---|---|---|---|---|---|---|---|---|---|---|---|",
     ]
-    for r in frame.itertuples(index=False):
-        flag = " (extrapolated)" if r.extrapolated else ""
-        lines.append(
-            f"| {r.measure} | {r.rule} | {r.tolerance:g} | {r.n} ({r.n_reference}) | "
-            f"{f(r.slope, '+.4f')} | {f(r.slope_se, '.4f')} | "
-            f"[{f(r.slope_lo, '+.4f')}, {f(r.slope_hi, '+.4f')}] | "
-            f"[{f(r.slope_boot_lo, '+.4f')}, {f(r.slope_boot_hi, '+.4f')}] | "
-            f"{f(r.slope_se_independent, '.4f')} | {_hmax_number(r.h_max)}{flag} | "
-            f"{_hmax_number(r.h_max_lower)} | {f(r.h_tested_max, 'g')} | {r.interval_method} |"
-        )
+    head = ["measure", "rule", "eps", "samples h > 1 (h = 1)", "slope a [1/h]", "se(a)"]
+    head += ["95 % delta", "95 % bootstrap", "se(a) independent", "h_max", "h_max_lower"]
+    head += ["largest h tested", "interval"]
+    rows = [
+        [
+            r.measure,
+            r.rule,
+            f"{r.tolerance:g}",
+            f"{r.n} ({r.n_reference})",
+            f(r.slope, "+.4f"),
+            f(r.slope_se, ".4f"),
+            f"[{f(r.slope_lo, '+.4f')}, {f(r.slope_hi, '+.4f')}]",
+            f"[{f(r.slope_boot_lo, '+.4f')}, {f(r.slope_boot_hi, '+.4f')}]",
+            f(r.slope_se_independent, ".4f"),
+            _hmax_number(r.h_max) + (" (extrapolated)" if r.extrapolated else ""),
+            _hmax_number(r.h_max_lower),
+            f(r.h_tested_max, "g"),
+            r.interval_method,
+        ]
+        for r in frame.itertuples(index=False)
+    ]
+    lines += table(head, rows)
     lines += [
         "",
         "## Is a line the right model?",
@@ -253,18 +261,23 @@ def hmax_markdown(frame: pd.DataFrame) -> str:
         "the one with the smaller misfit is the one the data favour. h_max keeps the line's "
         "definition.",
         "",
-        "| measure | rule | line: lack-of-fit p | step b | step 95 % delta | step 95 % bootstrap | "
-        "step: lack-of-fit p | favoured |",
-        "|---|---|---|---|---|---|---|---|",
     ]
-    for r in frame.itertuples(index=False):
-        lines.append(
-            f"| {r.measure} | {r.rule} | {f(r.line_lack_of_fit_p, '.3f')} | "
-            f"{f(r.step_bias, '+.4f')} | [{f(r.step_bias_lo, '+.4f')}, "
-            f"{f(r.step_bias_hi, '+.4f')}] | [{f(r.step_boot_lo, '+.4f')}, "
-            f"{f(r.step_boot_hi, '+.4f')}] | {f(r.step_lack_of_fit_p, '.3f')} | "
-            f"{favoured_text(r._asdict())} |"
-        )
+    head = ["measure", "rule", "line: lack-of-fit p", "step b", "step 95 % delta"]
+    head += ["step 95 % bootstrap", "step: lack-of-fit p", "favoured"]
+    rows = [
+        [
+            r.measure,
+            r.rule,
+            f(r.line_lack_of_fit_p, ".3f"),
+            f(r.step_bias, "+.4f"),
+            f"[{f(r.step_bias_lo, '+.4f')}, {f(r.step_bias_hi, '+.4f')}]",
+            f"[{f(r.step_boot_lo, '+.4f')}, {f(r.step_boot_hi, '+.4f')}]",
+            f(r.step_lack_of_fit_p, ".3f"),
+            favoured_text(r._asdict()),
+        ]
+        for r in frame.itertuples(index=False)
+    ]
+    lines += table(head, rows)
     return "\n".join(lines) + "\n"
 
 

@@ -37,13 +37,14 @@ from cgscale.stats.curve import (
     FLOAT_FORMAT,
     STATEPOINT_FILE,
     analysis_declarations,
-    number_or_dash,
     write_csv,
     write_curve,
     write_text,
 )
 from cgscale.stats.drawing import Drawing
 from cgscale.stats.errors import NothingToReport
+from cgscale.stats.markdown import number_or_dash
+from cgscale.stats.markdown import table as markdown_table
 from cgscale.stats.page import write_pages
 from cgscale.stats.precision import error_tables
 from cgscale.stats.report import CURVES_ARCHIVE, MEASURES_DIR, ReportSummary
@@ -156,8 +157,7 @@ def table3_markdown(table: pd.DataFrame, settings: cs.Settings, notes: list[str]
     lines.append("")
     head = ["rule", "h", "lambda_F", "samples", "theoretical value"]
     head += [f"average of {n}" for n in settings.sample_counts]
-    lines.append("| " + " | ".join(head) + " |")
-    lines.append("|" + "|".join(["---"] * len(head)) + "|")
+    rows = []
     for row in table.itertuples(index=False):
         r = row._asdict()
         theory = _fmt(r["theory"]) if math.isfinite(r["theory"]) else "no h = 1: no theory"
@@ -168,7 +168,8 @@ def table3_markdown(table: pd.DataFrame, settings: cs.Settings, notes: list[str]
             if 0 < used < n:
                 text += f" ({used} of {n})"
             cells.append(text)
-        lines.append("| " + " | ".join(cells) + " |")
+        rows.append(cells)
+    lines += markdown_table(head, rows)
     if notes:
         lines += ["", "Notes:", ""] + [f"- {note}" for note in notes]
     return "\n".join(lines) + "\n"
@@ -264,16 +265,24 @@ def measures_markdown(frame: pd.DataFrame, settings: cs.Settings) -> str:
         "sample count; mean per-sample error with its bootstrap 95 % interval beside the "
         "error of the mean.",
         "",
-        "| measure | level | rule | h | n | theory | mean | error of the mean | "
-        "mean per-sample error [95 % CI] |",
-        "|---|---|---|---|---|---|---|---|---|",
     ]
-    for r in frame.itertuples(index=False):
-        lines.append(
-            f"| {r.measure} | {r.level} | {r.rule} | {r.h:g} | {r.n_used} | {_fmt(r.theory)} | "
-            f"{_fmt(r.mean)} | {_fmt(r.err_of_mean, '.4f')} | {_fmt(r.mean_err, '.4f')} "
-            f"[{_fmt(r.ci_lo, '.4f')}, {_fmt(r.ci_hi, '.4f')}] |"
-        )
+    head = ["measure", "level", "rule", "h", "n", "theory", "mean", "error of the mean"]
+    head.append("mean per-sample error [95 % CI]")
+    rows = [
+        [
+            r.measure,
+            r.level,
+            r.rule,
+            f"{r.h:g}",
+            r.n_used,
+            _fmt(r.theory),
+            _fmt(r.mean),
+            _fmt(r.err_of_mean, ".4f"),
+            f"{_fmt(r.mean_err, '.4f')} [{_fmt(r.ci_lo, '.4f')}, {_fmt(r.ci_hi, '.4f')}]",
+        ]
+        for r in frame.itertuples(index=False)
+    ]
+    lines += markdown_table(head, rows)
     return "\n".join(lines) + "\n"
 
 

@@ -17,7 +17,7 @@ from typing import Any
 import pandas as pd
 
 from cgscale.stats.campaign import RunEntry, Settings, is_reference
-from cgscale.stats.curve import number_or_dash
+from cgscale.stats.markdown import number_or_dash, table
 
 RULES_COLUMNS = (
     "rule",
@@ -106,8 +106,7 @@ def rules_markdown(rules: pd.DataFrame, entries: list[RunEntry], settings: Setti
         "95 % CI",
         "excluded",
     ]
-    lines.append("| " + " | ".join(head) + " |")
-    lines.append("|" + "|".join(["---"] * len(head)) + "|")
+    rows = []
     for r in rules.to_dict("records"):
         ci = (
             f"[{_fmt(r['ci_lo'], '.4g')}, {_fmt(r['ci_hi'], '.4g')}]"
@@ -126,7 +125,8 @@ def rules_markdown(rules: pd.DataFrame, entries: list[RunEntry], settings: Setti
             ci,
             str(r["n_excluded"]) if r["n_excluded"] else "",
         ]
-        lines.append("| " + " | ".join(cells) + " |")
+        rows.append(cells)
+    lines += table(head, rows)
     excluded = [e for e in entries if e.status != "done"]
     if excluded:
         lines += ["", "Runs without a sample (left out of the comparison):", ""]

@@ -38,7 +38,7 @@ import pandas as pd
 from cgscale.scaling.engine import Level, Mode, ParameterDecl
 from cgscale.scaling.rules import get_rule
 from cgscale.stats.campaign import RunEntry, is_reference
-from cgscale.stats.curve import number_or_dash
+from cgscale.stats.markdown import number_or_dash, table
 
 COST_COLUMNS = (
     "rule",
@@ -215,8 +215,7 @@ def cost_markdown(
         "speedup (theory)",
         "speedup (measured)",
     ]
-    lines.append("| " + " | ".join(head) + " |")
-    lines.append("|" + "|".join(["---"] * len(head)) + "|")
+    rows = []
     for r in cost.to_dict("records"):
         runs = f"{r['n_runs']} of {planned.get((r['rule'], r['h']), r['n_runs'])}"
         cells = [
@@ -233,7 +232,8 @@ def cost_markdown(
             _fmt(r["speedup_theory"], ".4g"),
             _fmt(r["speedup"], ".4g"),
         ]
-        lines.append("| " + " | ".join(cells) + " |")
+        rows.append(cells)
+    lines += table(head, rows)
     lines += [
         "",
         "Wall time also pays for start-up, file output and neighbour lists, which do not "

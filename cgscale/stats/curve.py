@@ -71,24 +71,20 @@ class Gradient:
 
 
 def least_squares(x: np.ndarray, y: np.ndarray) -> tuple[float, float, float, float]:
-    """``(slope, intercept, standard error of the slope, R^2)`` of y = a + b x."""
+    """``(slope, intercept, standard error of the slope, R^2)`` of y = a + b x, by
+    :func:`scipy.stats.linregress`; NaN where a value is undefined (fewer than 2 points or
+    one x: everything; 2 points: the standard error; one y: R^2)."""
+    from scipy import stats
+
     x = np.asarray(x, dtype=np.float64)
     y = np.asarray(y, dtype=np.float64)
-    n = x.size
-    if n < 2:
+    if x.size < 2 or np.ptp(x) == 0.0:
         return math.nan, math.nan, math.nan, math.nan
-    xm, ym = x.mean(), y.mean()
-    sxx = float(((x - xm) ** 2).sum())
-    if sxx == 0.0:
-        return math.nan, math.nan, math.nan, math.nan
-    slope = float(((x - xm) * (y - ym)).sum() / sxx)
-    intercept = float(ym - slope * xm)
-    resid = y - (intercept + slope * x)
-    sse = float((resid**2).sum())
-    syy = float(((y - ym) ** 2).sum())
-    se = math.sqrt(sse / (n - 2) / sxx) if n > 2 else math.nan
-    r2 = 1.0 - sse / syy if syy > 0 else math.nan
-    return slope, intercept, se, r2
+    fit = stats.linregress(x, y)
+    flat = np.ptp(y) == 0.0  # a perfect horizontal line: no scatter, no R^2
+    se = (0.0 if flat else float(fit.stderr)) if x.size > 2 else math.nan
+    r2 = math.nan if flat else float(fit.rvalue) ** 2
+    return float(fit.slope), float(fit.intercept), se, r2
 
 
 @dataclass(frozen=True)
@@ -388,11 +384,6 @@ def write_csv(frame: pd.DataFrame, path: Path) -> None:
     """Write a CSV atomically with the stage's fixed float format (NaN as empty)."""
     text = frame.to_csv(index=False, float_format=FLOAT_FORMAT, na_rep="", lineterminator="\n")
     write_text(path, text)
-
-
-def number_or_dash(value: float | None, spec: str) -> str:
-    """``value`` formatted by ``spec``; ``-`` where it is missing or not finite (tables)."""
-    return "-" if value is None or not math.isfinite(value) else format(value, spec)
 
 
 def write_text(path: Path, text: str) -> None:

@@ -16,7 +16,8 @@ from pathlib import Path
 
 import pandas as pd
 
-from cgscale.stats.curve import number_or_dash, write_text
+from cgscale.stats.curve import write_text
+from cgscale.stats.markdown import number_or_dash, table
 
 README = "README.md"
 INDEX = "index.html"
@@ -175,9 +176,7 @@ def _files(results: Path) -> list[Path]:
 def _markdown(campaign: str, results: Path) -> str:
     lines = [f"# {campaign}: what this campaign found", ""]
     for title, header, rows in _headline_tables(results):
-        lines += [f"## {title}", "", "| " + " | ".join(header) + " |", "|" + "---|" * len(header)]
-        lines += ["| " + " | ".join(row) + " |" for row in rows]
-        lines.append("")
+        lines += [f"## {title}", "", *table(header, rows), ""]
     figures = _figures(results)
     if figures:
         lines += ["## Figures", ""]

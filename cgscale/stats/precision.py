@@ -29,18 +29,27 @@ from cgscale.stats.campaign import (
 
 
 def bootstrap_ci(values: np.ndarray, rule: str, h: float, n: int) -> tuple[float, float]:
-    """Percentile bootstrap interval of the mean; deterministic for (rule, h, n)."""
+    """Percentile bootstrap interval of the mean (:func:`scipy.stats.bootstrap`);
+    deterministic for (rule, h, n)."""
+    values = np.asarray(values, dtype=np.float64)
     if values.size < 2:
         return math.nan, math.nan
+    if np.ptp(values) == 0.0:  # every resample's mean is the value
+        return float(values[0]), float(values[0])
     seq = np.random.SeedSequence(
         [BOOTSTRAP_SEED, zlib.crc32(rule.encode()), round(h * 1_000_000), n]
     )
-    rng = np.random.default_rng(seq)
-    picks = rng.integers(0, values.size, size=(BOOTSTRAP_RESAMPLES, values.size))
-    boot = values[picks].mean(axis=1)
-    alpha = (1.0 - CONFIDENCE) / 2.0
-    lo, hi = np.quantile(boot, [alpha, 1.0 - alpha])
-    return float(lo), float(hi)
+    result = sps.bootstrap(
+        (values,),
+        np.mean,
+        n_resamples=BOOTSTRAP_RESAMPLES,
+        batch=BOOTSTRAP_RESAMPLES,
+        vectorized=True,
+        confidence_level=CONFIDENCE,
+        method="percentile",
+        rng=np.random.default_rng(seq),
+    )
+    return float(result.confidence_interval.low), float(result.confidence_interval.high)
 
 
 def trend(points_h: np.ndarray, points_err: np.ndarray) -> dict[str, float]:

@@ -37,6 +37,7 @@ from cgscale.parse.dump import read_dump, read_dump_local
 from cgscale.parse.log import BOUNDARY_COLUMN, iter_markers
 from cgscale.stats.curve import STATEPOINT_FILE, read_statepoint
 from cgscale.stats.errors import StatsError
+from cgscale.stats.markdown import table as markdown_table
 
 STATE_FILE = RunDir.STATE
 LOG_FILE = RunDir.LOG
@@ -381,13 +382,16 @@ def state_markdown(table: pd.DataFrame, basis: str, porosity_by: str | None = No
         "(Thornton 2000). Overlap over the mean radius of the pair. Mean +- standard "
         "deviation over the samples.",
         "",
-        "| rule | h | n | porosity bulk | porosity global | Z | Z mech. | overlap mean | "
-        "overlap max | preparation share of steps |",
-        "|---|---|---|---|---|---|---|---|---|---|",
     ]
+    head = ["rule", "h", "n", "porosity bulk", "porosity global", "Z", "Z mech."]
+    head += ["overlap mean", "overlap max", "preparation share of steps"]
+    rows = []
     for (rule, h), group in table.groupby(["rule", "h"], sort=True):
         n = int(group["n"].max()) if len(group) else 0
         cells = [
+            rule,
+            f"{h:g}",
+            n,
             _cell(group, "porosity_bulk", ".4f"),
             _cell(group, "porosity_global", ".4f"),
             _cell(group, "coordination", ".3f"),
@@ -396,12 +400,13 @@ def state_markdown(table: pd.DataFrame, basis: str, porosity_by: str | None = No
             _cell(group, "overlap_max", ".4f"),
             _cell(group, "preparation_share", ".3f"),
         ]
-        lines.append(f"| {rule} | {h:g} | {n} | " + " | ".join(cells) + " |")
+        rows.append(cells)
+    lines += markdown_table(head, rows)
     others = sorted(set(table["quantity"]) - {*STATE_COLUMNS, "preparation_share"})
     if others:
-        lines += ["", "| rule | h | " + " | ".join(others) + " |"]
-        lines.append("|---|---|" + "---|" * len(others))
-        for (rule, h), group in table.groupby(["rule", "h"], sort=True):
-            cells = [_cell(group, q, ".4g") for q in others]
-            lines.append(f"| {rule} | {h:g} | " + " | ".join(cells) + " |")
+        rows = [
+            [rule, f"{h:g}", *(_cell(group, q, ".4g") for q in others)]
+            for (rule, h), group in table.groupby(["rule", "h"], sort=True)
+        ]
+        lines += ["", *markdown_table(["rule", "h", *others], rows)]
     return "\n".join(lines) + "\n"

@@ -26,7 +26,9 @@ import pandas as pd
 from cgscale.stats.bias import study_h_max
 from cgscale.stats.bias_model import Study, t_quantile
 from cgscale.stats.campaign import Settings, is_reference
-from cgscale.stats.curve import MIN_POINTS, WINDOW_TOLERANCE, number_or_dash
+from cgscale.stats.curve import MIN_POINTS, WINDOW_TOLERANCE
+from cgscale.stats.markdown import number_or_dash
+from cgscale.stats.markdown import table as markdown_table
 
 if TYPE_CHECKING:
     from cgscale.stats.drawing import Drawing
@@ -183,7 +185,7 @@ def _window_row(study: Study, settings: Settings, rule: str, end: float) -> dict
     return row
 
 
-def windows_markdown(table: pd.DataFrame, settings: Settings) -> str:
+def windows_markdown(frame: pd.DataFrame, settings: Settings) -> str:
     """``windows.md``: every window and series the scan computed."""
     f = number_or_dash
     unit = settings.measure.spec.x if settings.measure.spec is not None else "x"
@@ -197,19 +199,25 @@ def windows_markdown(table: pd.DataFrame, settings: Settings) -> str:
         "reference's uncertainty. '*': the campaign's own window. No window is chosen here; "
         "the campaign's is the one its analysis keys named before the runs.",
         "",
-        "| rule | series | window end | samples | points (median) | slope a [95 %] | h_max | "
-        "h_max_lower | bias at largest h [95 %] |",
-        "|---|---|---|---|---|---|---|---|---|",
     ]
-    for r in table.itertuples(index=False):
-        mark = " *" if r.campaign_window else ""
-        lines.append(
-            f"| {r.rule} | {r.series} | {r.window_hi:.6g}{mark} | {r.n} | "
-            f"{r.points_median:g} | {f(r.slope, '+.4f')} [{f(r.slope_lo, '+.4f')}, "
-            f"{f(r.slope_hi, '+.4f')}] | {f(r.h_max, '.2f')} | {f(r.h_max_lower, '.2f')} | "
+    head = ["rule", "series", "window end", "samples", "points (median)", "slope a [95 %]"]
+    head += ["h_max", "h_max_lower", "bias at largest h [95 %]"]
+    rows = [
+        [
+            r.rule,
+            r.series,
+            f"{r.window_hi:.6g}" + (" *" if r.campaign_window else ""),
+            r.n,
+            f"{r.points_median:g}",
+            f"{f(r.slope, '+.4f')} [{f(r.slope_lo, '+.4f')}, {f(r.slope_hi, '+.4f')}]",
+            f(r.h_max, ".2f"),
+            f(r.h_max_lower, ".2f"),
             f"h = {f(r.h_largest, 'g')}: {f(r.bias_largest, '+.4f')} "
-            f"[{f(r.bias_largest_lo, '+.4f')}, {f(r.bias_largest_hi, '+.4f')}] |"
-        )
+            f"[{f(r.bias_largest_lo, '+.4f')}, {f(r.bias_largest_hi, '+.4f')}]",
+        ]
+        for r in frame.itertuples(index=False)
+    ]
+    lines += markdown_table(head, rows)
     return "\n".join(lines) + "\n"
 
 

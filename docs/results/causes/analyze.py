@@ -42,8 +42,9 @@ from cgscale.stats.bias import bias_table, h_max
 from cgscale.stats.bias_model import bias_difference, slope_range
 from cgscale.stats.campaign import Measure, Settings
 from cgscale.stats.columns import curve_units, gradient_unit, without_units
-from cgscale.stats.curve import fit_measure, number_or_dash
+from cgscale.stats.curve import fit_measure
 from cgscale.stats.figures import _save_png_svg as save_png_svg
+from cgscale.stats.markdown import number_or_dash
 
 HERE = Path(__file__).resolve().parent
 PAPER = HERE.parent / "paper" / "dynamic"  # the study these causes were measured beside

@@ -37,7 +37,7 @@ from cgscale.spec.load import load_campaign
 from cgscale.starter import campaigns_dir
 from cgscale.stats.bias_model import bias_difference, smallest_detectable, t_quantile
 from cgscale.stats.columns import without_gradient_units
-from cgscale.stats.curve import number_or_dash
+from cgscale.stats.markdown import number_or_dash
 
 HERE = Path(__file__).resolve().parent
 CAMPAIGN = campaigns_dir() / "paper.yaml"

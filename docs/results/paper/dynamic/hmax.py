@@ -28,7 +28,7 @@ from cgscale.stats.bias import bias_table, h_max, hmax_markdown, residuals
 from cgscale.stats.bias_model import slope_range
 from cgscale.stats.campaign import Measure, Settings
 from cgscale.stats.columns import with_gradient_units, without_gradient_units
-from cgscale.stats.curve import number_or_dash
+from cgscale.stats.markdown import number_or_dash
 
 HERE = Path(__file__).resolve().parent
 

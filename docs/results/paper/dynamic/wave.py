@@ -33,7 +33,7 @@ import pandas as pd
 
 from cgscale.spec.load import load_campaign
 from cgscale.starter import campaigns_dir
-from cgscale.stats.curve import number_or_dash
+from cgscale.stats.markdown import number_or_dash
 
 HERE = Path(__file__).resolve().parent
 CAMPAIGNS = campaigns_dir()  # the built-in campaigns these studies ran

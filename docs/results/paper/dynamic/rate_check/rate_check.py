@@ -31,8 +31,9 @@ from cgscale.spec.load import load_campaign
 from cgscale.stats.bias import bias_table
 from cgscale.stats.campaign import Measure, Settings
 from cgscale.stats.columns import curve_units, without_units
-from cgscale.stats.curve import fit_measure, number_or_dash
+from cgscale.stats.curve import fit_measure
 from cgscale.stats.figures import _save_png_svg as save_png_svg
+from cgscale.stats.markdown import number_or_dash
 
 HERE = Path(__file__).resolve().parent
 PAPER = HERE.parent
