@@ -14,6 +14,7 @@ from typing import TYPE_CHECKING, Any
 
 from cgscale.deck.expressions import ExpressionError, parse
 from cgscale.errors import CgscaleError, TemplateError, TemplateFileError, UnknownNameError
+from cgscale.measure import METHODS, Measure
 from cgscale.scaling.engine import Level, ParameterDecl
 from cgscale.scaling.quantities import catalogue
 
@@ -37,7 +38,6 @@ CORE_KEYS = {
 _DECL_KEYS = {"quantity", "unit", "level", "from", "when", "doc"}
 _LEAF_KEYS = {"unit", "type", "choices", "default", "gt", "ge", "lt", "le", "help"}
 _LEAF_TYPES = {"number", "integer", "string", "bool"}
-_MEASURE_METHODS = ("gradient", "value", "mean", "peak", "secant")
 
 
 @dataclass(frozen=True)
@@ -97,45 +97,6 @@ class Check:
     require: str
     message: str
     key: str = ""
-
-
-@dataclass(frozen=True)
-class MeasureDecl:
-    """A quantity the statistics are computed of, from each run's curve."""
-
-    name: str
-    quantity: str
-    level: Level
-    plane: bool
-    method: str
-    """``gradient`` (of y against x over the window), ``value`` (y at x = at), ``mean``,
-    ``peak`` (the largest y in the window) or ``secant`` (from the window's first point to
-    where y first reaches ``fraction`` of its peak: E50 at 0.5)."""
-    x: str
-    series: dict[str, str]
-    """Series name -> curve column, in order of preference (the first is the estimator)."""
-    window: tuple[float, float] | None = None
-    at: float | None = None
-    unit: str = ""
-    doc: str = ""
-    fraction: float | None = None
-    """``secant`` only: the fraction of the peak the secant reaches."""
-
-    def to_json(self) -> dict[str, Any]:
-        return {
-            "quantity": self.quantity,
-            "level": self.level.value,
-            "plane": self.plane,
-            "method": self.method,
-            "x": self.x,
-            "series": dict(self.series),
-            "window": list(self.window) if self.window else None,
-            "at": self.at,
-            "unit": self.unit,
-            "doc": self.doc,
-            # only where it means something: every other measure's record stays as it was
-            **({"fraction": self.fraction} if self.method == "secant" else {}),
-        }
 
 
 class Reader:
@@ -273,10 +234,10 @@ class Reader:
         when = data.get("when")
         return decl, source, None if when is None else str(self.expression(when, entry + ".when"))
 
-    def measure(self, name: str, raw: object) -> MeasureDecl:
+    def measure(self, name: str, raw: object) -> Measure:
         entry = f"measures.{name}"
         data = self.mapping(raw, entry)
-        known = {"quantity", "level", "plane", "doc", "unit", "window", "at", *_MEASURE_METHODS}
+        known = {"quantity", "level", "plane", "doc", "unit", "window", "at", *METHODS}
         unknown = set(data) - known
         if unknown:
             raise self.fail(
@@ -286,9 +247,9 @@ class Reader:
             raise UnknownNameError("quantity", str(data.get("quantity")), list(catalogue()))
         if data.get("level") not in {lv.value for lv in Level}:
             raise self.fail(entry, "level must be 'particle' or 'system'")
-        methods = [m for m in _MEASURE_METHODS if m in data]
+        methods = [m for m in METHODS if m in data]
         if len(methods) != 1:
-            raise self.fail(entry, f"give exactly one of {', '.join(_MEASURE_METHODS)}")
+            raise self.fail(entry, f"give exactly one of {', '.join(METHODS)}")
         method = methods[0]
         spec = self.mapping(data[method], f"{entry}.{method}")
         series = spec.get("series")
@@ -318,7 +279,7 @@ class Reader:
             not isinstance(window, list) or len(window) != 2 or not window[0] < window[1]
         ):
             raise self.fail(f"{entry}.window", "expected [start, end] with start < end")
-        return MeasureDecl(
+        return Measure(
             name=name,
             quantity=str(data["quantity"]),
             level=Level(data["level"]),

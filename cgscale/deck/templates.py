@@ -47,7 +47,6 @@ from cgscale.deck.schema import (
     CORE_KEYS,
     TEMPLATE_FILE,
     Check,
-    MeasureDecl,
     Reader,
     SectionDecl,
     check_names,
@@ -61,6 +60,7 @@ from cgscale.deck.sections import (
 )
 from cgscale.errors import TemplateError, UnknownNameError
 from cgscale.fileio import FAST_LOADER
+from cgscale.measure import Measure
 from cgscale.scaling.engine import ParameterDecl
 from cgscale.scaling.quantities import catalogue
 
@@ -130,7 +130,7 @@ class Template:
     run: dict[str, str]
     thermo: dict[str, dict[str, Any]]
     curve: dict[str, Any]
-    measures: dict[str, MeasureDecl]
+    measures: dict[str, Measure]
     verify: dict[str, Any]
     content_hash: str
     deck: str

@@ -21,7 +21,7 @@ import pandas as pd
 from cgscale.deck.templates import resolve_template
 from cgscale.stats.bias import HMAX_COLUMNS, h_max, hmax_markdown, residuals, signed_errors
 from cgscale.stats.build import _records as json_records
-from cgscale.stats.campaign import Measure, Settings
+from cgscale.stats.campaign import Settings
 from cgscale.stats.columns import curve_units, without_units
 from cgscale.stats.curve import fit_measure, write_csv, write_text
 from cgscale.stats.errors import StatsError
@@ -78,7 +78,7 @@ class Archive:
         series = self.summary.get("force_series")
         if name != self.primary or series in (None, "first declared"):
             series = None
-        measure = Measure.from_json(name, self.template.measures[name].to_json(), self.mode)
+        measure = self.template.measures[name].in_mode(self.mode)
         hs = tuple(sorted(set(self.samples["h"].astype(float))))
         return Settings(
             window or self.window,
@@ -93,15 +93,15 @@ class Archive:
     def measure_samples(self, settings: Settings) -> pd.DataFrame:
         """Every run's value of the settings' measure, fitted from its curve, with the run's
         identity (:data:`RUN_COLUMNS`); ``gradient`` is the value, as in the report."""
-        spec = settings.measure.spec
-        if spec is None:
-            raise StatsError(self.folder, f"measure {settings.measure.name} has no curve spec")
         rows = []
         # a run shared by rules (the same parameters) has its curve once per rule
         keys = [k for k in ("run_id", "rule") if k in self.curves.columns]
         for key, curve in self.curves.groupby(keys, sort=False):
             fit = fit_measure(
-                curve.reset_index(drop=True), spec, settings.window, series=settings.series
+                curve.reset_index(drop=True),
+                settings.measure,
+                settings.window,
+                series=settings.series,
             )
             rows.append(
                 {

@@ -358,8 +358,7 @@ def _measure_tables(
     curves.update(built)
     units = _curve_units(campaign_dir, samples)
     m = settings.measure
-    spec_x = m.spec.x if m.spec is not None else "strain"
-    unit = value_unit(m.unit, m.spec.method if m.spec is not None else "gradient", spec_x, units)
+    unit = value_unit(m.unit, m.method, m.x, units)
     samples = cs.with_errors(samples, settings)
     table = cs.table3(samples, settings)
     errors, trends = error_tables(samples, settings)
@@ -387,7 +386,7 @@ def _measure_tables(
     ]
     used = {run_id: curves[run_id] for run_id in samples["run_id"]}
     figures = [
-        ("fig4_force_strain", (samples, used, settings), {"x_unit": units.get(spec_x, "-")}),
+        ("fig4_force_strain", (samples, used, settings), {"x_unit": units.get(m.x, "-")}),
         ("fig5_error_vs_scale", (errors, trends, settings), {}),
         ("fig6_variance_vs_scale", (errors, settings), {}),
         ("fig_rules_error_vs_scale", (rules, settings), {}),

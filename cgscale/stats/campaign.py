@@ -33,11 +33,9 @@ per-sample errors. So, for the first n samples (ordered by seed) at each h:
 
 from __future__ import annotations
 
-import functools
 import math
 import threading
 from dataclasses import dataclass
-from fractions import Fraction
 from pathlib import Path
 from typing import Any
 
@@ -48,9 +46,8 @@ from cgscale.deck.expressions import ExpressionError, evaluate
 from cgscale.errors import CgscaleError
 from cgscale.fileio import read_json_object
 from cgscale.layout import RUNS_DIR, RunDir, load_statepoint, run_path
-from cgscale.scaling.rules import get_rule
+from cgscale.measure import Measure
 from cgscale.stats.curve import (
-    MeasureSpec,
     analysis_declarations,
     build_curve,
     fit_measure,
@@ -116,68 +113,6 @@ TREND_COLUMNS = (
 )
 
 
-@functools.lru_cache(maxsize=4096)
-def _rule_factor(rule: str, quantity: str, h: float, plane: bool) -> float:
-    """lambda(h) of a quantity under a rule (cached: every sample of a table asks for it)."""
-    return get_rule(rule).factor(quantity, h, plane=plane)
-
-
-@dataclass(frozen=True)
-class Measure:
-    """A measure of the runs (a template's ``measures:`` entry) and its scaling quantity."""
-
-    name: str
-    quantity: str
-    plane: bool = False
-    level: str = "particle"
-    mode: str = "coarse_grain"
-    spec: MeasureSpec | None = None
-    unit: str = ""
-    doc: str = ""
-
-    @classmethod
-    def from_json(cls, name: str, data: dict[str, Any], mode: str) -> Measure:
-        return cls(
-            name=name,
-            quantity=str(data["quantity"]),
-            plane=bool(data.get("plane", False)),
-            level=str(data.get("level", "particle")),
-            mode=mode,
-            spec=MeasureSpec.from_json(name, data),
-            unit=str(data.get("unit", "")),
-            doc=str(data.get("doc", "")),
-        )
-
-    @property
-    def convention(self) -> str:
-        return "2D" if self.plane else "3D"
-
-    @property
-    def kept(self) -> bool:
-        """A system-level measure in mode coarse_grain: coarse graining must keep it."""
-        return self.level == "system" and self.mode == "coarse_grain"
-
-    def exponent(self, rule: str) -> Fraction:
-        if self.kept:
-            return Fraction(0)
-        return get_rule(rule).exponent(self.quantity, plane=self.plane)
-
-    def factor_text(self, rule: str) -> str:
-        e = self.exponent(rule)
-        return "1" if e == 0 else ("h" if e == 1 else f"h^{e}")
-
-    def factor(self, rule: str, h: float) -> float:
-        if self.kept:
-            return 1.0
-        return _rule_factor(rule, self.quantity, float(h), self.plane)
-
-    def describe(self, rule: str) -> str:
-        return (
-            f"{self.name}, {self.quantity}, {self.convention}, {self.factor_text(rule)} "
-            f"({self.level} level)"
-        )
-
-
 @dataclass(frozen=True)
 class Settings:
     """What the analysis needs from the campaign's ``analysis`` keys (or the caller)."""
@@ -237,10 +172,10 @@ def settings_from(
         )
     mode = str(spec.get("mode") or "coarse_grain")
     chosen = Measure.from_json(name, dict(catalogue[name]), mode)
-    if series is not None and chosen.spec is not None and series not in chosen.spec.series:
+    if series is not None and series not in chosen.series:
         raise StatsError(
             "series",
-            f"measure {name} has no series {series!r}; valid: {', '.join(chosen.spec.series)}",
+            f"measure {name} has no series {series!r}; valid: {', '.join(chosen.series)}",
         )
     return Settings(
         window=(win[0], win[1]),
@@ -379,8 +314,7 @@ def analyse_runs(
                 curve = curves_cache.get(entry.run_id)
             if curve is None:
                 curve = _parsed(run_dir, "curve", build_curve)
-            measure = settings.measure.spec
-            assert measure is not None
+            measure = settings.measure
             g = fit_measure(curve, measure, settings.window, series=settings.series, where=run_dir)
             gt = (
                 fit_measure(curve, measure, settings.window, series="thermo", where=run_dir).value
@@ -443,9 +377,9 @@ def window_values(
     params = dict((record.get("statepoint") or {}).get("parameters") or {})
     scope: dict[str, Any] = {**params, "window_start": window[0], "window_end": window[1]}
     for name, data in dict(decl.get("measures") or {}).items():
-        spec = MeasureSpec.from_json(str(name), dict(data))
+        measure = Measure.from_json(str(name), dict(data))
         try:
-            scope[str(name)] = fit_measure(curve, spec, window, where=run_dir).value
+            scope[str(name)] = fit_measure(curve, measure, window, where=run_dir).value
         except CgscaleError:
             scope[str(name)] = math.nan
     out: dict[str, float] = {}

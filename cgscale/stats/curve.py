@@ -35,6 +35,7 @@ from cgscale.deck.expressions import ExpressionError, evaluate
 from cgscale.errors import CgscaleError
 from cgscale.fileio import write_text_atomic
 from cgscale.layout import STATEPOINT, RunDir, load_statepoint
+from cgscale.measure import Measure
 from cgscale.parse import read_log
 from cgscale.parse.dump import read_dump_local
 from cgscale.parse.log import BOUNDARY_COLUMN, iter_markers
@@ -85,32 +86,6 @@ def least_squares(x: np.ndarray, y: np.ndarray) -> tuple[float, float, float, fl
     se = (0.0 if flat else float(fit.stderr)) if x.size > 2 else math.nan
     r2 = math.nan if flat else float(fit.rvalue) ** 2
     return float(fit.slope), float(fit.intercept), se, r2
-
-
-@dataclass(frozen=True)
-class MeasureSpec:
-    """How one measure is obtained from a curve (a template's ``measures:`` entry)."""
-
-    name: str
-    method: str
-    x: str
-    series: dict[str, str]
-    window: tuple[float, float] | None = None
-    at: float | None = None
-    fraction: float | None = None
-
-    @classmethod
-    def from_json(cls, name: str, data: dict[str, Any]) -> MeasureSpec:
-        window = data.get("window")
-        return cls(
-            name=name,
-            method=str(data.get("method", "gradient")),
-            x=str(data.get("x", "strain")),
-            series={str(k): str(v) for k, v in dict(data.get("series") or {}).items()},
-            window=(float(window[0]), float(window[1])) if window else None,
-            at=None if data.get("at") is None else float(data["at"]),
-            fraction=None if data.get("fraction") is None else float(data["fraction"]),
-        )
 
 
 def secant_to_fraction(x: np.ndarray, y: np.ndarray, fraction: float) -> tuple[float, float]:
@@ -174,7 +149,7 @@ def _obtain(
 
 def fit_measure(
     curve: pd.DataFrame,
-    measure: MeasureSpec,
+    measure: Measure,
     window: tuple[float, float],
     *,
     series: str | None = None,

@@ -428,8 +428,7 @@ def fig_windows(table: pd.DataFrame, settings: Settings, path: Path) -> Path:
         eps = settings.tolerance
         bottom.axhline(eps, color="0.6", ls=":", lw=0.8)
         bottom.axhline(-eps, color="0.6", ls=":", lw=0.8)
-        x_name = settings.measure.spec.x if settings.measure.spec is not None else "x"
-        bottom.set_xlabel(f"end of the window of {x_name} [-] (dashed: the campaign's)")
+        bottom.set_xlabel(f"end of the window of {settings.measure.x} [-] (dashed: the campaign's)")
         top.set_ylabel("slope a of e = a (h - 1) [-]")
         largest = table["h_largest"].max() if len(table) else math.nan
         bottom.set_ylabel(f"signed bias at h = {largest:g} [-]")
@@ -442,15 +441,14 @@ def fig_windows(table: pd.DataFrame, settings: Settings, path: Path) -> Path:
 
 def _column(samples: pd.DataFrame, run_id: str, settings: Settings) -> str:
     """The curve column of the series a sample's measure was obtained from."""
-    spec = settings.measure.spec
-    assert spec is not None
+    declared = settings.measure.series
     series = samples.loc[samples["run_id"] == run_id, "series"]
-    name = series.iloc[0] if len(series) and series.iloc[0] in spec.series else None
-    return spec.series[name] if name else next(iter(spec.series.values()))
+    name = series.iloc[0] if len(series) and series.iloc[0] in declared else None
+    return declared[name] if name else next(iter(declared.values()))
 
 
 def _x(settings: Settings) -> str:
-    return settings.measure.spec.x if settings.measure.spec is not None else "strain"
+    return settings.measure.x
 
 
 def _curve_xy(curve: pd.DataFrame, column: str, x: str = "strain") -> tuple[np.ndarray, np.ndarray]:

@@ -104,15 +104,15 @@ def window_scan(
 ) -> pd.DataFrame:
     """Per rule, series and window end: the slope with its interval, h_max and the bias at
     the largest h (:data:`WINDOW_COLUMNS`); empty unless the measure is a gradient."""
-    spec = settings.measure.spec
-    if spec is None or spec.method != "gradient" or spec.window is not None:
+    measure = settings.measure
+    if measure.method != "gradient" or measure.window is not None:
         return pd.DataFrame(columns=list(WINDOW_COLUMNS))
     start, campaign_end = settings.window
     runs = samples[samples["run_id"].isin(list(curves))]
     runs = runs[["run_id", "rule", "h"]].reset_index(drop=True)
     rows: list[dict[str, Any]] = []
-    for series, column in spec.series.items():
-        points = [_series_points(curves[r], spec.x, column, start) for r in runs["run_id"]]
+    for series, column in measure.series.items():
+        points = [_series_points(curves[r], measure.x, column, start) for r in runs["run_id"]]
         ends = window_ends([p[0] for p in points], campaign_end)
         if not ends.size:
             continue
@@ -188,7 +188,7 @@ def _window_row(study: Study, settings: Settings, rule: str, end: float) -> dict
 def windows_markdown(frame: pd.DataFrame, settings: Settings) -> str:
     """``windows.md``: every window and series the scan computed."""
     f = number_or_dash
-    unit = settings.measure.spec.x if settings.measure.spec is not None else "x"
+    unit = settings.measure.x
     lines = [
         f"# {settings.measure.name}: the answer against the end of the window",
         "",

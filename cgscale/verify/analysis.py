@@ -9,14 +9,14 @@ from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
 
-from cgscale.deck.schema import MeasureDecl
 from cgscale.errors import CgscaleError
 from cgscale.expand import template_of
 from cgscale.layout import RunDir
+from cgscale.measure import Measure
 from cgscale.parse import read_log
 from cgscale.scaling.rules import get_rule
 from cgscale.spec.models import CampaignSpec
-from cgscale.stats import MeasureSpec, build_curve, fit_measure
+from cgscale.stats import build_curve, fit_measure
 from cgscale.verify.errors import (
     GROWTH_PHASE,
     HORIZON_STEPS,
@@ -39,10 +39,9 @@ class VerifyRun:
     run_dir: Path
 
 
-def _gradient(run: VerifyRun, window: tuple[float, float], measure: MeasureDecl) -> float:
+def _gradient(run: VerifyRun, window: tuple[float, float], measure: Measure) -> float:
     curve = build_curve(run.run_dir)
-    spec = MeasureSpec.from_json(measure.name, measure.to_json())
-    return fit_measure(curve, spec, window, where=run.run_dir).value
+    return fit_measure(curve, measure, window, where=run.run_dir).value
 
 
 def _compare_pair(
@@ -52,7 +51,7 @@ def _compare_pair(
     seed: int,
     ref: VerifyRun | None,
     twin: VerifyRun | None,
-    measure: MeasureDecl,
+    measure: Measure,
     horizon: int,
 ) -> PairResult:
     base = {

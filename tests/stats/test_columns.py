@@ -101,17 +101,18 @@ def test_peak_and_secant_measures_read_the_curve() -> None:
     import numpy as np
     import pandas as pd
 
-    from cgscale.stats.curve import MeasureSpec, fit_measure
+    from cgscale.measure import Measure
+    from cgscale.stats.curve import fit_measure
 
     strain = np.linspace(0.0, 0.1, 1001)
     # a hardening-softening curve: q = 2e7 e / (1 + e / 0.01)^2, peak 5e4 Pa at e = 0.01
     q = 2.0e7 * strain / (1.0 + strain / 0.01) ** 2
     curve = pd.DataFrame({"strain": strain, "q": q})
-    peak = fit_measure(curve, MeasureSpec("peak_q", "peak", "strain", {"thermo": "q"}), (0.0, 0.1))
+    peak_q = Measure("peak_q", "stress", method="peak", series={"thermo": "q"})
+    peak = fit_measure(curve, peak_q, (0.0, 0.1))
     assert peak.value == pytest.approx(5.0e4) and peak.intercept == pytest.approx(0.01)
-    e50 = fit_measure(
-        curve, MeasureSpec("e50", "secant", "strain", {"thermo": "q"}, fraction=0.5), (0.0, 0.1)
-    )
+    secant = Measure("e50", "stress", method="secant", series={"thermo": "q"}, fraction=0.5)
+    e50 = fit_measure(curve, secant, (0.0, 0.1))
     # q = 2.5e4 first at e = 0.01 (3 - sqrt(8)) = 0.0017157; the points are 1e-4 apart, so
     # the interpolation is off by the curve's curvature over one interval (0.2 %)
     x50 = 0.01 * (3.0 - 8.0**0.5)
@@ -121,11 +122,7 @@ def test_peak_and_secant_measures_read_the_curve() -> None:
     from cgscale.stats.errors import StatsError
 
     with pytest.raises(StatsError):
-        fit_measure(
-            curve,
-            MeasureSpec("e50", "secant", "strain", {"thermo": "q"}, fraction=0.5),
-            (0.02, 0.1),
-        )
+        fit_measure(curve, secant, (0.02, 0.1))
 
 
 def test_a_value_just_before_the_curves_first_row_is_that_rows() -> None:
@@ -133,14 +130,18 @@ def test_a_value_just_before_the_curves_first_row_is_that_rows() -> None:
     row's spacing of the first row takes it; further out there is no value."""
     import numpy as np
 
-    from cgscale.stats.curve import MeasureSpec, fit_measure
+    from cgscale.measure import Measure
+    from cgscale.stats.curve import fit_measure
     from cgscale.stats.errors import StatsError
 
+    def density(name: str, at: float) -> Measure:
+        return Measure(name, "density", method="value", x="t", series={"thermo": "rho"}, at=at)
+
     curve = pd.DataFrame({"t": np.array([0.002, 0.004, 0.006]), "rho": [1300.0, 1301.0, 1302.0]})
-    at_zero = MeasureSpec("rho0", "value", "t", {"thermo": "rho"}, at=0.0)
+    at_zero = density("rho0", 0.0)
     assert fit_measure(curve, at_zero, (0.0, 1.0)).value == 1300.0
-    inside = MeasureSpec("rho", "value", "t", {"thermo": "rho"}, at=0.003)
+    inside = density("rho", 0.003)
     assert fit_measure(curve, inside, (0.0, 1.0)).value == pytest.approx(1300.5)
     with pytest.raises(StatsError):
-        far = MeasureSpec("rho", "value", "t", {"thermo": "rho"}, at=-0.003)
+        far = density("rho", -0.003)
         fit_measure(curve, far, (0.0, 1.0))

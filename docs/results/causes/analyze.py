@@ -40,7 +40,7 @@ import pandas as pd
 from cgscale.deck.templates import resolve_template
 from cgscale.stats.bias import bias_table, h_max
 from cgscale.stats.bias_model import bias_difference, slope_range
-from cgscale.stats.campaign import Measure, Settings
+from cgscale.stats.campaign import Settings
 from cgscale.stats.columns import curve_units, gradient_unit, without_units
 from cgscale.stats.curve import fit_measure
 from cgscale.stats.figures import _save_png_svg as save_png_svg
@@ -54,9 +54,7 @@ WINDOW = (0.0, 0.001)
 SERIES = "thermo"
 #: the measures compared, as biaxial2d declares them (quantity, level, unit, series columns)
 MEASURES = {
-    name: Measure.from_json(
-        name, resolve_template("biaxial2d").measures[name].to_json(), "coarse_grain"
-    )
+    name: resolve_template("biaxial2d").measures[name]  # in mode coarse_grain
     for name in ("average_contact_force", "deviator_stress", "volumetric_strain")
 }
 WALLS_W6 = "walls, Hertz, W 6 m (paper study)"
@@ -88,11 +86,10 @@ def curves_of(folder: Path) -> tuple[pd.DataFrame, pd.DataFrame]:
 
 def samples_of(folder: Path, measure: str) -> pd.DataFrame:
     """The setting's per-run gradients of ``measure`` at h = 1, 2 and 4, over WINDOW."""
-    spec = MEASURES[measure].spec
     curves, state = curves_of(folder)
     rows = []
     for (run_id, rule, h, seed), curve in curves.groupby(["run_id", "rule", "h", "seed"]):
-        fit = fit_measure(curve.reset_index(drop=True), spec, WINDOW, series=SERIES)
+        fit = fit_measure(curve.reset_index(drop=True), MEASURES[measure], WINDOW, series=SERIES)
         rows.append(
             {
                 "run_id": run_id,

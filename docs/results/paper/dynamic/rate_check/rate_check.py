@@ -29,7 +29,7 @@ from scipy import stats as sps
 from cgscale.deck.templates import resolve_template
 from cgscale.spec.load import load_campaign
 from cgscale.stats.bias import bias_table
-from cgscale.stats.campaign import Measure, Settings
+from cgscale.stats.campaign import Settings
 from cgscale.stats.columns import curve_units, without_units
 from cgscale.stats.curve import fit_measure
 from cgscale.stats.figures import _save_png_svg as save_png_svg
@@ -42,11 +42,7 @@ SLOW_WINDOWS = ((0.0, 0.001), (0.0, 0.0015))  # slow.yaml loads to 0.15 %
 SERIES = "thermo"
 RATE = "loading.axial_strain_rate"
 TEMPLATE = resolve_template("biaxial2d")
-MEASURE = Measure.from_json(
-    "average_contact_force",
-    TEMPLATE.measures["average_contact_force"].to_json(),
-    "coarse_grain",
-)
+MEASURE = TEMPLATE.measures["average_contact_force"]  # in mode coarse_grain
 UNITS = curve_units(TEMPLATE.analysis_record())
 CAMPAIGN = load_campaign(HERE / "rate_check.yaml")
 SIGMA_C = CAMPAIGN.loading.confining_stress  # Pa
@@ -61,7 +57,7 @@ def read_curves(folder: Path) -> pd.DataFrame:
 def gradients(curves: pd.DataFrame, window: tuple[float, float], keys: list[str]) -> pd.DataFrame:
     rows = []
     for key, curve in curves.groupby(keys, sort=False):
-        fit = fit_measure(curve.reset_index(drop=True), MEASURE.spec, window, series=SERIES)
+        fit = fit_measure(curve.reset_index(drop=True), MEASURE, window, series=SERIES)
         first = curve[curve["s_top"].notna()].sort_values("strain").iloc[0]
         rows.append(
             {
