@@ -57,7 +57,10 @@ def load_campaign(path: str | Path) -> CampaignSpec:
 
 
 def expand_runs(spec: CampaignSpec) -> list[RunPlan]:
-    """Every run of the campaign, fully determined: ids, scaled parameters, step counts."""
+    """Every row of the run matrix (sweep point x rule x h x seed), fully determined: ids,
+    scaled parameters, step counts. Rows of rules that give a run the same parameters share
+    its ``run_id`` (every rule's h = 1 run of a seed); :func:`cgscale.expand.unique_runs`
+    gives each run once."""
     return _expand(spec)
 
 

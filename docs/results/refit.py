@@ -29,6 +29,8 @@ FOLDERS = (
     ("paper/dynamic/rate_check/slow", "biaxial2d"),
     ("paper", "biaxial2d"),
     ("triaxial3d", "triaxial3d_periodic"),
+    ("hopper/cg_narrow", "hopper3d"),
+    ("hopper/cg_wide", "hopper3d"),
 )
 
 

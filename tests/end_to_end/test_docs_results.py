@@ -48,6 +48,8 @@ SCRIPTS = [
                 "paper/dynamic/rate_check/slow",
                 "paper",
                 "triaxial3d",
+                "hopper/cg_narrow",
+                "hopper/cg_wide",
             )
             for name in ("hmax.csv", "hmax.md", "summary.json")
         ],
@@ -70,6 +72,7 @@ SCRIPTS = [
         ["RESULTS/hopper/beverloo"],
         ["hopper/beverloo/beverloo.md", "hopper/beverloo/beverloo.csv"],
     ),
+    ("hopper/cg.py", [], ["hopper/cg.md", "hopper/cg.csv"]),
     ("triaxial3d/rate.py", [], ["triaxial3d/rate/paired.md", "triaxial3d/rate/paired.csv"]),
     (
         "paper/quasistatic.py",
