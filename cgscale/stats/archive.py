@@ -140,8 +140,11 @@ def refit_hmax(
             column = _value_column(archive.samples)
             keys = [k for k in ("run_id", "rule") if k in samples.columns]
             merged = samples.merge(archive.samples[[*keys, column]], on=keys)
+            # to 1e-9 of each value, or of the largest where a value is a zero of round-off
+            # (a clogged silo's rate: one fit's 0 is another's 1e-17)
+            scale = float(np.nanmax(np.abs(merged[column]))) if len(merged) else 0.0
             if len(merged) != len(archive.samples) or not np.allclose(
-                merged["gradient"], merged[column], rtol=1e-9, atol=0
+                merged["gradient"], merged[column], rtol=1e-9, atol=1e-9 * scale
             ):
                 raise StatsError(
                     archive.folder / SAMPLES, "the curves do not give these samples' values"

@@ -1,4 +1,4 @@
-"""The statistics stage's least squares and bootstrap are scipy's, with cgscale's edges."""
+"""The statistics stage's least squares (numpy's) and bootstrap (scipy's), with cgscale's edges."""
 
 from __future__ import annotations
 
@@ -34,7 +34,8 @@ def test_least_squares_edges() -> None:
     slope, intercept, se, r2 = least_squares(np.array([0.0, 1.0]), np.array([1.0, 3.0]))
     assert (slope, intercept, r2) == pytest.approx((2.0, 1.0, 1.0)) and math.isnan(se)
     slope, _, se, r2 = least_squares(np.arange(5.0), np.full(5, 4.0))
-    assert slope == 0.0 and se == 0.0 and math.isnan(r2)
+    assert slope == pytest.approx(0.0, abs=1e-12) and se == pytest.approx(0.0, abs=1e-12)
+    assert math.isnan(r2)
 
 
 def test_bootstrap_ci_of_the_mean() -> None:
