@@ -1,8 +1,10 @@
 """Render runs: packing, deck, walls and data file into ``DIR/<campaign>/runs/<run_id>/``.
 
 Every ``*.j2`` file of the template folder not starting with ``_`` is rendered with
-Jinja (StrictUndefined) to the run directory under its name without ``.j2``. The
-context is:
+Jinja (StrictUndefined) to the run directory under its name without ``.j2``. A name in
+``{% include %}`` or ``{% extends %}`` is looked up in the template's folder, then in the
+folders it extends, nearest first; ``<ancestor>/<file>`` names an ancestor's file (a deck
+that extends the ancestor's deck of its own name). The context is:
 
 - ``p``: the run's scaled parameters, exactly the ones ``template.yaml`` declares;
 - ``steps``: step counts from the scaled durations and time step;
@@ -81,8 +83,16 @@ def environment(template: Template) -> jinja2.Environment:
 def _environment(folders: tuple[str, ...]) -> jinja2.Environment:
     import jinja2
 
+    # a file by its name: the template's folder first, then what it extends, nearest first;
+    # "<ancestor>/<file>": that ancestor's (the nearest of the name), which a file of the same
+    # name in a nearer folder would otherwise hide
+    ancestors: dict[str, jinja2.BaseLoader] = {}
+    for folder in folders[1:]:
+        ancestors.setdefault(Path(folder).name, jinja2.FileSystemLoader(folder))
     env = jinja2.Environment(
-        loader=jinja2.FileSystemLoader(list(folders)),
+        loader=jinja2.ChoiceLoader(
+            [jinja2.FileSystemLoader(list(folders)), jinja2.PrefixLoader(ancestors)]
+        ),
         undefined=jinja2.StrictUndefined,
         keep_trailing_newline=True,
         autoescape=False,

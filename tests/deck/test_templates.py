@@ -274,6 +274,41 @@ def test_extends_merges_and_removes(tmp_path: Path) -> None:
         templates_module.load_template_dir(a)
 
 
+def test_a_deck_extends_its_ancestors_deck_by_blocks(tmp_path: Path) -> None:
+    """A template's files may extend (or include) the files of the templates it extends:
+    by name when its own folder has none of that name, as ``<ancestor>/<file>`` when it
+    has (here both its files are named as biaxial2d_periodic's). The rendered files are
+    the ancestor's with the overridden blocks replaced, nothing else changed."""
+    folder = tmp_path / "mine"
+    folder.mkdir()
+    write_yaml(folder / "template.yaml", {"extends": "biaxial2d_periodic", "description": "mine"})
+    (folder / "in.biaxial2d_periodic.j2").write_text(
+        '{% extends "biaxial2d_periodic/in.biaxial2d_periodic.j2" %}\n'
+        "{% block boundary %}{{ super() }} # mine{% endblock %}\n"
+    )
+    (folder / "particles.data.j2").write_text(
+        '{% include "biaxial2d_periodic/particles.data.j2" %}'
+    )
+    decks = {}
+    for name, template in (("base", "biaxial2d_periodic"), ("mine", "./mine")):
+        campaign = write_yaml(tmp_path / f"{name}.yaml", tiny_raw(template=template))
+        (run,) = render_campaign(load_campaign(campaign), tmp_path / name)
+        decks[name] = {
+            file: [
+                line
+                for line in (run.run_dir / file).read_text().splitlines(True)
+                if run.plan.run_id not in line
+            ]
+            for file in ("in.biaxial2d_periodic", "particles.data")
+        }
+    assert decks["mine"]["particles.data"] == decks["base"]["particles.data"]
+    base, mine = decks["base"]["in.biaxial2d_periodic"], decks["mine"]["in.biaxial2d_periodic"]
+    assert [i for i, (a, b) in enumerate(zip(base, mine, strict=True)) if a != b] == [
+        base.index("boundary        p p f\n")
+    ]
+    assert "boundary        p p f # mine\n" in mine
+
+
 # ---------------------------------------------------------------- a user's own template, for real
 
 

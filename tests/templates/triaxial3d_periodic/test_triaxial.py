@@ -14,7 +14,7 @@ from typer.testing import CliRunner
 
 from cgscale.cli import app
 from cgscale.stats.curve import read_curve
-from tests.conftest import need_liggghts, run_and_report_tables, write_yaml
+from tests.conftest import ROOT, need_liggghts, run_and_report_tables, write_yaml
 
 MEASURES = {
     "average_contact_force",
@@ -65,6 +65,33 @@ def test_the_template_loads_with_its_measures() -> None:
     shown = CliRunner().invoke(app, ["templates", "show", "triaxial3d_periodic", "--json"])
     assert shown.exit_code == 0, shown.output
     assert set(json.loads(shown.stdout)["measures"]) == MEASURES
+
+
+def test_the_deck_is_the_periodic_2d_deck_with_its_3d_blocks(tmp_path: Path) -> None:
+    """in.triaxial3d_periodic.j2 extends biaxial2d_periodic's deck and overrides the blocks
+    3D changes: what it leaves (the consolidation, porosity control and failure reasons of
+    biaxial2d's _preparation.j2, the ramp, the contact dump) comes from that deck."""
+    source = ROOT / "templates" / "triaxial3d_periodic" / "in.triaxial3d_periodic.j2"
+    assert source.read_text().startswith('{% extends "in.biaxial2d_periodic.j2" %}\n')
+    campaign = write_yaml(tmp_path / "tri.yaml", {**CAMPAIGN, "scale_factors": [1]})
+    result = CliRunner().invoke(app, ["render", str(campaign), "--out", str(tmp_path / "out")])
+    assert result.exit_code == 0, result.output
+    (run,) = (tmp_path / "out" / "tri" / "runs").iterdir()
+    assert sorted(p.name for p in run.iterdir()) == ["in.triaxial3d_periodic", "statepoint.json"]
+    deck = (run / "in.triaxial3d_periodic").read_text()
+    for line in (
+        "boundary        p p p",  # its own blocks
+        "fix mom all momentum 1 linear 1 1 1",
+        "fix cell all deform 1 x variable v_dLx v_rate_x y variable v_dLy v_rate_y z variable "
+        "v_dLz v_rate_z remap v",
+        "variable vcap        equal 2.0*${vmax_prep}",  # the 2D deck's
+        "label consol_done",
+        "variable inramp  equal v_kst<=${n_ramp_stages}",
+        "label finish",
+    ):
+        assert f"\n{line}\n" in deck, line
+    for absent in ("read_data", "fix planar", "n_grow", "fix grow", "p p f", "{%", "{{"):
+        assert absent not in deck, absent
 
 
 def _atoms(path: Path) -> tuple[np.ndarray, pd.DataFrame]:
