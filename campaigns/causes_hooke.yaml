@@ -32,6 +32,10 @@ loading:
   axial_strain_rate: 0.025 1/s
   max_axial_strain: 0.01
   lateral_servo: pid
+  # the study (docs/results/causes/hooke) was run before the plate's ramp existed: full
+  # speed at once; the ramp's default (30 transits of the stiff Hooke grains) would outlast
+  # this loading, and the render check refuses it
+  ramp_transits: 0
 consolidation:
   kinetic_energy_tolerance: 0.1
 preparation:
