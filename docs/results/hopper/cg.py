@@ -48,7 +48,18 @@ HERE = Path(__file__).resolve().parent
 #: (folder, its campaign file)
 STUDIES = (("cg_narrow", "hopper_cg_narrow.yaml"), ("cg_wide", "hopper_cg_wide.yaml"))
 TEMPLATE = "hopper3d"
-EPS = 0.05
+
+
+def _campaign_values(read) -> float:
+    """One value both studies' campaign files agree on (``read(spec)``)."""
+    values = {read(load_campaign(campaigns_dir() / campaign)) for _, campaign in STUDIES}
+    if len(values) != 1:
+        raise SystemExit(f"the studies' campaigns differ: {sorted(values)}")
+    return values.pop()
+
+
+#: eps of h_max(eps): the campaigns' analysis.tolerance
+EPS = _campaign_values(lambda spec: float(spec.analysis.tolerance))
 RATE, DENSITY = "discharge_rate", "bulk_density"
 
 
@@ -192,6 +203,7 @@ def main() -> None:
         rows += r
         fits += f
     frame = pd.DataFrame(rows)
+    slot_length = _campaign_values(lambda spec: spec.silo.thickness / beverloo["d"])
     frame.to_csv(HERE / "cg.csv", index=False, float_format="%.6g")
     f = number_or_dash
     lines = [
@@ -205,7 +217,8 @@ def main() -> None:
         "((D - k h d) / (D - k d))^(3/2) h^(g/2) - 1, g the exponent of h in the gravity the "
         "rule gave the runs; in brackets its range over k's interval; walled: times "
         "(T - k h d) / (T - k d), the empty annulus along the slot's length, which ends at "
-        "the front and back walls (T = 6 d at h = 1). Density: the bias of the bulk density "
+        f"the front and back walls (T = {slot_length:g} d at h = 1). Density: the bias of the "
+        "bulk density "
         "at the opening.",
         "",
     ]
