@@ -6,7 +6,7 @@
 # liggghts_pfm keep it; liggghts_pfm's runs are then the exact laws' with g kept: with
 # `scaling: kept`, `cgscale expand` gives exact and liggghts_pfm the same run ids). The h = 1
 # runs serve all four rules (one run per seed). Seeds are added where an h's mean rate is
-# not within +-3 % (95 %), up to 16. docs/results/hopper/cg.py reads the report.
+# not within +-3 % (95 %), up to 24. docs/results/hopper/cg.py reads the report.
 campaign: hopper_cg_wide
 template: hopper3d
 mode: coarse_grain
@@ -23,7 +23,7 @@ analysis:
   strain_window: [0.1, 0.3]
   sample_counts: [6]
   target_halfwidth: 0.03
-  max_seeds: 16
+  max_seeds: 24
 execution:
   workers: 2
   timeout: 1 h

@@ -89,7 +89,12 @@ render_checks:
 
 steps:
   thermo: ceil_steps(duration / (200 * timestep))
-  settle: ceil_steps(settle_time / (thermo * timestep)) * thermo
+  # the settling is gravity-driven: a rule that scales g (the exact laws: g / h) stretches its
+  # time by sqrt(g / g_applied), so that the bed settles as far as at h = 1 (the pour's fall
+  # and the bed's creep both go as sqrt(length / g)); with g kept the factor is exactly 1
+  settle: >-
+    ceil_steps(settle_time * sqrt(keys.gravity.g / (g_rule if keys.gravity.scaling == 'rule' else g_kept))
+               / (thermo * timestep)) * thermo
   discharge: ceil_steps(duration / (thermo * timestep)) * thermo
   # the last fifth of the discharge tells a clogged slot from a flowing one
   tail: ceil_steps(0.2 * discharge / thermo) * thermo
