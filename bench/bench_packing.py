@@ -18,10 +18,15 @@ import time
 from pathlib import Path
 
 try:
-    from cgscale.packing import RadiusDistribution, generate_packing, packing_summary
+    from cgscale.deck.templates import template_module, templates_dir
 except ImportError:  # run from a checkout without installing
     sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
-    from cgscale.packing import RadiusDistribution, generate_packing, packing_summary
+    from cgscale.deck.templates import template_module, templates_dir
+from cgscale.packing import RadiusDistribution
+
+# the biaxial templates' disc generator (their packing.generate hook's code)
+_DISCS = template_module(templates_dir() / "biaxial2d", "disc_packing")
+generate_packing, packing_summary = _DISCS.generate_packing, _DISCS.packing_summary
 
 TARGET_SECONDS = 5.0
 WIDTH, HEIGHT, POROSITY = 6.0, 12.0, 0.2

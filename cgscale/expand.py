@@ -22,15 +22,9 @@ import math
 from dataclasses import dataclass, field, replace
 from typing import Any
 
-from cgscale.deck.parameters import (
-    base_values,
-    packing_value,
-    radius_distribution,
-    run_value,
-    step_plan,
-)
+from cgscale.deck.hooks import run_count
+from cgscale.deck.parameters import base_values, run_value, step_plan
 from cgscale.deck.templates import Template, resolve_template
-from cgscale.packing import expected_count
 from cgscale.scaling.engine import Mode, scale_parameters
 from cgscale.scaling.rules import get_rule
 from cgscale.seeds import derived_seed, liggghts_seed
@@ -108,13 +102,12 @@ def template_of(spec: CampaignSpec) -> Template:
 
 
 def _expected_particles(template: Template, spec: CampaignSpec, p: dict[str, float]) -> int:
-    """The particles cgscale's packing will hold, else the template's ``run.particles``
-    estimate (for particles LIGGGHTS inserts), else 0 (unknown)."""
+    """The particles the template's packing will hold (its ``packing.count`` hook), else its
+    ``run.particles`` estimate (for particles LIGGGHTS inserts), else 0 (unknown)."""
     if not template.packing:
         estimate = run_value(template, "particles", spec, p)
         return 0 if estimate is None or not math.isfinite(estimate) else max(0, round(estimate))
-    dims = [float(packing_value(template, spec, p, k)) for k in ("width", "height", "porosity")]
-    return expected_count(*dims, radius_distribution(template, spec, p))
+    return run_count(template, spec, p)
 
 
 def plan_run(

@@ -95,7 +95,7 @@ def run_one_command(
 def pack(
     width: Annotated[str, typer.Option(help="Sample width (a bare number is metres).")],
     height: Annotated[str, typer.Option(help="Sample height.")],
-    porosity: Annotated[float, typer.Option(help="Target 2D porosity, in (0, 1).")],
+    porosity: Annotated[float, typer.Option(help="Target porosity, in (0, 1).")],
     rmin: Annotated[str, typer.Option(help="Smallest radius at h = 1.")],
     rmax: Annotated[str, typer.Option(help="Largest radius at h = 1.")],
     out: Annotated[Path, typer.Option(help="Packing file to write (refused if it exists).")],
@@ -105,19 +105,24 @@ def pack(
         str, typer.Option(help="coarse_grain: radii x h, domain kept; exact: every length x h.")
     ] = "coarse_grain",
     distribution: Annotated[str, typer.Option(help="gaussian or uniform.")] = "gaussian",
+    template: Annotated[
+        str | None,
+        typer.Option(
+            help="The template whose packing.generate hook makes the packing (a name or a "
+            "folder), given the values width, height and porosity; default: the first "
+            "built-in template with a packing."
+        ),
+    ] = None,
     force: Annotated[bool, typer.Option("--force", help="Overwrite an existing file.")] = False,
     as_json: JsonOption = False,
 ) -> None:
-    """Generate a loose, non-overlapping disk packing (radii grown to target in LIGGGHTS)."""
+    """Generate a template's packing (the built-in default's: a loose, non-overlapping packing
+    at the target porosity, radii grown to target in LIGGGHTS)."""
     import math
 
+    from cgscale.deck import hooks
     from cgscale.errors import SpecError, UnknownNameError
-    from cgscale.packing import (
-        RadiusDistribution,
-        generate_packing,
-        packing_summary,
-        write_packing,
-    )
+    from cgscale.packing import RadiusDistribution
     from cgscale.scaling.engine import Mode
     from cgscale.units import parse_quantity
 
@@ -148,23 +153,46 @@ def pack(
         if out.exists() and not force:
             raise SpecError("command line", "--out", f"{out} exists; pass --force to overwrite")
         dist = RadiusDistribution(kind=distribution, rmin=r_lo, rmax=r_hi)  # type: ignore[arg-type]
+        chosen = _packing_template(template)
+        values = {"width": w, "height": ht, "porosity": porosity}
         start = time.perf_counter()
         try:
             if mode == Mode.EXACT.value:
-                packing = generate_packing(w, ht, porosity, dist, seed).scaled(factor)
+                packing = hooks.generate(chosen, values, dist, seed).scaled(factor)
             else:
-                packing = generate_packing(w, ht, porosity, dist.scaled(factor), seed)
-        except ValueError as exc:
-            raise SpecError("command line", "--porosity", str(exc)) from None
+                packing = hooks.generate(chosen, values, dist.scaled(factor), seed)
+        except hooks.HookFailed as exc:
+            raise SpecError("command line", "--porosity", exc.reason) from None
         seconds = time.perf_counter() - start
         out.parent.mkdir(parents=True, exist_ok=True)
-        write_packing(packing, out)
-    summary = packing_summary(packing, seconds)
+        packing.write(out)
+    record = hooks.summary_record(packing, seconds)  # the summary, seconds, the extent
+    summary = {k: record[k] for k in (*packing.summary(), "seconds")}
     if as_json:
         print_json(summary)
         return
+    porous = f"porosity {summary['porosity']:.4f}, " if "porosity" in summary else ""
     typer.echo(
-        f"{out}: {summary['n_particles']} particles, porosity {summary['porosity']:.4f}, "
+        f"{out}: {summary['n_particles']} particles, {porous}"
         f"radii {summary['rmin']:.4g}-{summary['rmax']:.4g} m (mean {summary['mean_radius']:.4g}),"
         f" {seconds:.2f} s"
     )
+
+
+def _packing_template(name: str | None) -> Any:
+    """The template ``cgscale pack`` asks: the one named (a name or a folder), else the first
+    built-in template, by name, that has a ``packing:`` section."""
+    from cgscale.deck.templates import available, load_template, load_template_dir
+    from cgscale.errors import SpecError
+
+    if name is not None:
+        chosen = load_template(name)
+        if not chosen.packing:
+            raise SpecError("command line", "--template", f"{chosen.name} has no packing")
+        return chosen
+    for found in available():
+        if found.source == "builtin":
+            chosen = load_template_dir(found.path, found.source)
+            if chosen.packing:
+                return chosen
+    raise SpecError("command line", "--template", "no built-in template has a packing")

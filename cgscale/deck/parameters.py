@@ -1,4 +1,4 @@
-"""h = 1 values of a template's parameters, its step plan and its packing, from its declarations.
+"""h = 1 values of a template's parameters, its step plan and its packing's inputs.
 
 A parameter's ``from`` is an expression over the campaign keys (``sample.width``,
 ``2.0 * sample.radius.max``, a call of a function of the template's ``derive.py``).
@@ -157,11 +157,30 @@ def packing_value(
         raise TemplateError(_where(template), f"packing.{key}: {entry!r}: {exc}") from None
 
 
+def packing_values(
+    template: Template, spec: CampaignSpec, params: Mapping[str, float]
+) -> dict[str, Any]:
+    """The packing's ``values`` for one run, by name: what its hooks are given."""
+    scope = parameter_scope(spec, template, params)
+    values: dict[str, Any] = {}
+    for name, entry in (template.packing.get("values") or {}).items():
+        try:
+            values[name] = evaluate(entry, scope)
+        except ExpressionError as exc:
+            raise TemplateError(
+                _where(template), f"packing.values.{name}: {entry!r}: {exc}"
+            ) from None
+    return values
+
+
 def radius_distribution(
     template: Template, spec: CampaignSpec, params: Mapping[str, float]
-) -> RadiusDistribution:
-    """The radius distribution of the packing described by ``params`` (h = 1 or scaled)."""
-    radius = template.packing.get("radius") or {}
+) -> RadiusDistribution | None:
+    """The radius distribution of the packing described by ``params`` (h = 1 or scaled);
+    None for a packing without ``radius``."""
+    radius = template.packing.get("radius")
+    if radius is None:
+        return None
     scope = parameter_scope(spec, template, params)
 
     def value(name: str) -> float | None:
@@ -175,10 +194,13 @@ def radius_distribution(
     rmin, rmax = value("min"), value("max")
     if rmin is None or rmax is None:
         raise TemplateError(_where(template), "packing.radius needs min and max")
-    return RadiusDistribution(
-        kind=str(packing_value(template, spec, params, "distribution")),
-        rmin=rmin,
-        rmax=rmax,
-        mean=value("mean"),
-        std=value("std"),
-    )
+    try:
+        return RadiusDistribution(
+            kind=str(packing_value(template, spec, params, "distribution")),  # type: ignore[arg-type]
+            rmin=rmin,
+            rmax=rmax,
+            mean=value("mean"),
+            std=value("std"),
+        )
+    except ValueError as exc:
+        raise TemplateError(_where(template), f"packing.radius: {exc}") from None

@@ -9,7 +9,9 @@ that extends the ancestor's deck of its own name). The context is:
 - ``p``: the run's scaled parameters, exactly the ones ``template.yaml`` declares;
 - ``steps``: step counts from the scaled durations and time step;
 - ``run``: run id, rule, mode, factor, seeds;
-- ``particles``: ``(x, y, initial diameter)`` of every particle;
+- ``particles``: the records of the template's packing (``packing.generate``), one per
+  particle, with the fields its :meth:`~cgscale.packing.Packing.columns` name
+  (``{% for q in particles %}{{ q.x }}``); empty without a packing;
 - ``plate(origin, along, across, length, width)``: triangles of a rectangular wall.
 
 A run directory holding a ``DONE.json`` is never written to again.
@@ -24,13 +26,8 @@ from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
 from cgscale import __version__
-from cgscale.deck.parameters import (
-    base_values,
-    failed_render_check,
-    packing_value,
-    parameter_scope,
-    radius_distribution,
-)
+from cgscale.deck.hooks import run_packing, summary_record
+from cgscale.deck.parameters import base_values, failed_render_check, parameter_scope
 from cgscale.deck.templates import Template
 from cgscale.errors import TemplateError
 from cgscale.expand import RunPlan, expand, template_of, unique_runs
@@ -101,24 +98,17 @@ def _environment(folders: tuple[str, ...]) -> jinja2.Environment:
     return env
 
 
-def _generate(template: Template, spec: CampaignSpec, p: dict[str, float], seed: int) -> Packing:
-    from cgscale.packing import generate_packing
-
-    dims = [float(packing_value(template, spec, p, k)) for k in ("width", "height", "porosity")]
-    return generate_packing(*dims, radius_distribution(template, spec, p), seed)
-
-
 def make_packing(spec: CampaignSpec, plan: RunPlan) -> Packing | None:
-    """The run's packing (None for a template without one). In mode exact: the h = 1
-    packing with every length times lambda_L."""
+    """The run's packing, by the template's ``packing.generate`` hook (None for a template
+    without one). In mode exact: the h = 1 packing with every length times lambda_L."""
     spec = plan.spec or spec  # the campaign of the run's sweep point
     template = template_of(spec)
     if not template.packing:
         return None
     if plan.mode == Mode.EXACT.value:
-        one = _generate(template, spec, base_values(spec, template), plan.packing_seed)
+        one = run_packing(template, spec, base_values(spec, template), plan.packing_seed)
         return one.scaled(get_rule(plan.rule).factor("length", plan.factor))
-    return _generate(template, spec, dict(plan.parameters), plan.packing_seed)
+    return run_packing(template, spec, dict(plan.parameters), plan.packing_seed)
 
 
 def check_numerics(plan: RunPlan, template: Template, spec: CampaignSpec) -> None:
@@ -131,20 +121,6 @@ def check_numerics(plan: RunPlan, template: Template, spec: CampaignSpec) -> Non
 def render_context(
     plan: RunPlan, packing: Packing | None, template: Template, spec: CampaignSpec
 ) -> dict[str, Any]:
-    particles: list[tuple[float, float, float]] = []
-    if packing is not None:
-        g = packing.growth_ratio
-        if "growth_ratio" in template.packing:
-            growth = float(packing_value(template, spec, plan.parameters, "growth_ratio"))
-            if not math.isclose(growth * g, 1.0, rel_tol=1e-9):
-                raise TemplateError(
-                    template.name,
-                    f"growth ratio {growth} does not undo the packing's {g} (1/g expected)",
-                )
-        particles = [
-            (float(x), float(y), float(2.0 * r * g))
-            for x, y, r in zip(packing.x, packing.y, packing.r, strict=True)
-        ]
     return {
         "p": dict(plan.parameters),
         "steps": dict(plan.steps),
@@ -161,7 +137,7 @@ def render_context(
             # (insert/pack, its particle distribution and templates must differ)
             "prime_seed": functools.partial(liggghts_seed, spec.campaign_seed, plan.seed),
         },
-        "particles": particles,
+        "particles": packing.records() if packing is not None else [],
     }
 
 
@@ -215,8 +191,6 @@ def statepoint_record(
     inputs: list[str],
 ) -> dict[str, Any]:
     """What ``statepoint.json`` holds: the hashed identity and everything derived from it."""
-    from cgscale.packing import packing_summary
-
     return {
         "run_id": plan.run_id,
         "campaign": spec.campaign,
@@ -231,14 +205,7 @@ def statepoint_record(
         "expected_particles": plan.n_particles,
         "n_particles": packing.n_particles if packing is not None else plan.n_particles,
         "quasi_static": plan.quasi_static,
-        "packing": None
-        if packing is None
-        else {
-            **packing_summary(packing, 0.0),
-            "growth_ratio": packing.growth_ratio,
-            "width": packing.width,
-            "height": packing.height,
-        },
+        "packing": None if packing is None else summary_record(packing),
         "template_path": str(template.path),
         "template_source": template.source,
         # how the run is analysed, so that its directory needs no template to be reported

@@ -363,6 +363,8 @@ def check_names(template: Template, reader: Reader) -> None:
     for name, text in template.run.items():
         check(text, f"run.{name}", known)
     for name, text in template.packing.items():
+        if name in ("generate", "count"):  # derive.py functions (check_hooks), no expressions
+            continue
         if isinstance(text, dict):
             for sub, value in text.items():
                 check(value, f"packing.{name}.{sub}", params)

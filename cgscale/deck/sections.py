@@ -10,12 +10,16 @@ run id.
 
 from __future__ import annotations
 
-from typing import TYPE_CHECKING, Any
+from collections.abc import Mapping, Sequence
+from typing import TYPE_CHECKING, Any, Protocol
 
 from pydantic import BaseModel, ConfigDict, Field, StrictFloat, StrictInt, ValidationError
 
 if TYPE_CHECKING:
+    import pandas as pd
+
     from cgscale.deck.schema import Reader
+    from cgscale.packing import Packing, RadiusDistribution
 
 #: an expression over the template's names, or a number
 Expr = str | StrictInt | StrictFloat
@@ -132,14 +136,22 @@ class PackingRadius(_Strict):
 
 
 class PackingSection(_Strict):
-    """The packing generator's inputs, each a parameter name or an expression."""
+    """The packing of a run, the template's: the ``derive.py`` functions that make it
+    (:class:`TemplateHooks`) and what they are given, each value a parameter name or an
+    expression over the run's parameters."""
 
-    width: Expr
-    height: Expr
-    porosity: Expr
-    distribution: Expr
-    radius: PackingRadius
-    growth_ratio: Expr | None = None
+    generate: str
+    """``f(values, distribution, seed)`` -> :class:`cgscale.packing.Packing`: a run's particles."""
+    count: str
+    """``f(values, distribution)`` -> int: how many particles ``generate`` will make, for
+    ``expand`` and the cost model (no packing drawn)."""
+    values: dict[str, Expr] = {}
+    """What the hooks get as ``values``, by name (``width: width``)."""
+    distribution: Expr | None = None
+    """The radius distribution's kind, ``gaussian`` or ``uniform``."""
+    radius: PackingRadius | None = None
+    """The radii (min, max; a gaussian's mean and std before truncation): the hooks get
+    their :class:`cgscale.packing.RadiusDistribution` (None without ``radius``)."""
 
 
 class RunSection(_Strict):
@@ -175,22 +187,72 @@ def check_section(reader: Reader, name: str, raw: dict[str, Any]) -> None:
     _validate(reader, name, MODELS[name], raw)
 
 
+class TemplateHooks(Protocol):
+    """The functions a template's ``derive.py`` may bring for cgscale to call, its hooks.
+
+    Each is named by the ``template.yaml`` entry given with it (``packing.generate:
+    disc_packing``) and is optional with its entry. When the template loads, cgscale checks
+    that the function exists and takes these parameters (their names are free, their number
+    is not); when it calls it, what it returns (:mod:`cgscale.deck.hooks`). A failure of
+    either is one line naming the ``template.yaml`` and the entry, exit 2. The core has no
+    default: discs, spheres, a cell or a bed are the template's to say.
+    """
+
+    def porosity(
+        self, particles: pd.DataFrame, cell: Sequence[float], bulk: Sequence[float], walls: Any
+    ) -> Mapping[str, float]:
+        """``state.porosity``: the sample's porosities from the state dump's particles
+        (``x``, ``y``, ``z``, ``radius`` ... columns), the cell (``xlo, xhi, ylo, yhi[, zlo,
+        zhi]``), its bulk region (the cell less ``bulk_margin`` largest diameters along each
+        of ``walls``) and the walls' names: ``{"porosity_global", "porosity_bulk"}``."""
+        ...
+
+    def generate(
+        self, values: Mapping[str, Any], distribution: RadiusDistribution | None, seed: int
+    ) -> Packing:
+        """``packing.generate``: the particles of one run from its ``packing.values`` (the
+        run's scaled ones; in mode exact the h = 1 ones, cgscale scales the packing), the
+        radius distribution and the packing seed; the same arguments, the same packing. A
+        :class:`cgscale.packing.Packing` (or a subclass): ``(n, dim)`` positions, radii, the
+        box; its ``records()`` are the deck's ``particles``, its ``summary()`` and
+        ``extent()`` ``statepoint.json``'s ``packing``. A ``ValueError`` is a packing that
+        cannot be made from these values (one line naming the entry)."""
+        ...
+
+    def count(self, values: Mapping[str, Any], distribution: RadiusDistribution | None) -> int:
+        """``packing.count``: how many particles ``generate`` makes from these values, or
+        its expected number, without making them (``expand`` and the cost model)."""
+        ...
+
+
+def _parameters(method: Any) -> tuple[str, ...]:
+    import inspect
+
+    return tuple(inspect.signature(method).parameters)[1:]  # less self
+
+
 #: the functions a template's ``derive.py`` may bring for cgscale to call, by the entry
-#: that names them, and the parameters each takes
+#: that names them, and the parameters each takes (:class:`TemplateHooks`)
 HOOKS: dict[str, tuple[str, ...]] = {
-    "state.porosity": ("particles", "cell", "bulk", "walls"),
+    "state.porosity": _parameters(TemplateHooks.porosity),
+    "packing.generate": _parameters(TemplateHooks.generate),
+    "packing.count": _parameters(TemplateHooks.count),
 }
 
 
-def check_hooks(reader: Reader, state: dict[str, Any], functions: dict[str, Any]) -> None:
-    """Every function a section names exists in ``derive.py`` and takes what cgscale passes."""
+def check_hooks(
+    reader: Reader, sections: Mapping[str, Mapping[str, Any]], functions: Mapping[str, Any]
+) -> None:
+    """Every function a section names (``sections``: ``{"state": ..., "packing": ...}``)
+    exists in ``derive.py`` and takes what cgscale passes."""
     import inspect
 
     for entry, params in HOOKS.items():
-        name = state.get(entry.split(".", 1)[1])
+        section, key = entry.split(".", 1)
+        name = (sections.get(section) or {}).get(key)
         if not name:
             continue
-        if name not in functions:
+        if not isinstance(name, str) or name not in functions:
             known = ", ".join(sorted(functions)) or "none"
             raise reader.fail(entry, f"{name!r} is not a function of derive.py (it has: {known})")
         try:
@@ -199,6 +261,8 @@ def check_hooks(reader: Reader, state: dict[str, Any], functions: dict[str, Any]
             raise reader.fail(
                 entry, f"{name}() must take {len(params)} arguments ({', '.join(params)})"
             ) from None
+        except ValueError:  # no signature (a builtin): cgscale cannot check it
+            raise reader.fail(entry, f"{name} is not a Python function") from None
 
 
 def check_thermo(reader: Reader, raw: dict[str, dict[str, Any]]) -> None:

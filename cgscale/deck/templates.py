@@ -12,7 +12,8 @@ public functions its expressions may call, and ``template.yaml`` declaring (READ
 - ``parameters``: every deck parameter with its quantity (or unit), level and ``from``, an
   expression over the campaign keys; ``when`` makes one conditional;
 - ``render_checks``: requirements on the scaled parameters of one run;
-- ``packing``: which parameters describe the particle packing cgscale generates;
+- ``packing``: the ``derive.py`` functions that make a run's particles, and their inputs
+  (:class:`cgscale.deck.sections.TemplateHooks`);
 - ``steps``: step counts from the scaled parameters, in order;
 - ``run``: which parameter is the time step, and the inertial number;
 - ``thermo``: every thermo column and the quantity that scales it (what ``verify`` compares);
@@ -29,6 +30,8 @@ Templates are found by a path (relative to the campaign file), then by name on
 from __future__ import annotations
 
 import hashlib
+import importlib
+import importlib.machinery
 import importlib.util
 import os
 import sys
@@ -209,22 +212,46 @@ def _with_phase(
     return section
 
 
+def template_package(path: Path, digest: str | None = None) -> str:
+    """The name of the package the template folder ``path`` is imported as (registered in
+    ``sys.modules`` on first use): one per folder and content, so that its ``derive.py`` may
+    import the modules beside it (``from . import discs``) and two templates' modules of the
+    same name never meet."""
+    digest = digest or content_hash(path)
+    name = f"cgscale_template_{path.name}_{digest[:12]}"
+    if name not in sys.modules:
+        spec = importlib.machinery.ModuleSpec(name, None, is_package=True)
+        spec.submodule_search_locations = [str(path)]
+        package = importlib.util.module_from_spec(spec)
+        package.__path__ = [str(path)]
+        sys.modules[name] = package
+    return name
+
+
+def template_module(path: Path, module: str) -> ModuleType:
+    """The module ``module`` (``discs``) of the template folder ``path``, imported as its
+    package's (:func:`template_package`): how a test or a benchmark reaches a template's own
+    Python without loading the template."""
+    return importlib.import_module(f"{template_package(path.resolve())}.{module}")
+
+
 def _load_module(path: Path, digest: str) -> dict[str, Callable[..., Any]]:
     file = path / DERIVE_MODULE
     if not file.is_file():
         return {}
-    name = f"cgscale_template_{path.name}_{digest[:12]}"
+    name = f"{template_package(path, digest)}.{DERIVE_MODULE.removesuffix('.py')}"
     module: ModuleType | None = sys.modules.get(name)
     if module is None:
         spec = importlib.util.spec_from_file_location(name, file)
         if spec is None or spec.loader is None:
             raise TemplateError(str(file), "cannot be imported")
         module = importlib.util.module_from_spec(spec)
+        sys.modules[name] = module
         try:
             spec.loader.exec_module(module)
         except Exception as exc:  # a user's module: any failure is its defect, one line
+            del sys.modules[name]
             raise TemplateError(str(file), f"import failed: {type(exc).__name__}: {exc}") from None
-        sys.modules[name] = module
     return {
         key: value
         for key, value in vars(module).items()
@@ -373,7 +400,7 @@ def _load(path: Path, digest: str, source: str) -> Template:
     )
     check_names(template, reader)
     check_dimensions(template, reader)
-    check_hooks(reader, template.state, template.functions)
+    check_hooks(reader, {"state": template.state, "packing": template.packing}, functions)
     _check_dimension_count(template, reader)
     return template
 

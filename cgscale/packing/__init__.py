@@ -1,44 +1,32 @@
-"""Disk packing generation for the coarse-graining experiments.
+"""The particles of a run: the contract between cgscale and a template's packing hooks.
 
-The radius distribution and the expected counts (:mod:`cgscale.packing.distribution`) are
-imported at once; the generator (:mod:`cgscale.packing.generate`, numpy) on first use.
+The packing is the template's: its ``template.yaml`` ``packing:`` section names the
+``derive.py`` functions that make it (``generate``) and count it (``count``), and what they
+are given (:class:`cgscale.deck.sections.TemplateHooks`). cgscale knows no shape and no
+dimension; it gives the hooks the run's ``packing.values``, a :class:`RadiusDistribution`
+and the seed, and takes back a :class:`Packing` (``(n, dim)`` positions, radii, the box) or
+a count, which it checks (:mod:`cgscale.deck.hooks`). The radius distribution is imported
+at once; the particle table (:mod:`cgscale.packing.table`, numpy) on first use.
 """
 
 from __future__ import annotations
 
 from typing import Any
 
-from cgscale.packing.distribution import (
-    DEFAULT_LOOSE_FRACTION,
-    MAX_LOOSE_FRACTION,
-    RadiusDistribution,
-    default_growth_ratio,
-    expected_count,
-)
+from cgscale.packing.distribution import RadiusDistribution
 
-_GENERATE = ("Packing", "generate_packing", "packing_summary", "read_packing", "write_packing")
+_TABLE = ("AXES", "Packing", "check_packing")
 
-__all__ = [
-    "DEFAULT_LOOSE_FRACTION",
-    "MAX_LOOSE_FRACTION",
-    "Packing",
-    "RadiusDistribution",
-    "default_growth_ratio",
-    "expected_count",
-    "generate_packing",
-    "packing_summary",
-    "read_packing",
-    "write_packing",
-]
+__all__ = ["AXES", "Packing", "RadiusDistribution", "check_packing"]
 
 
-def __getattr__(name: str) -> Any:  # PEP 562: the generator imported on first use
-    if name in _GENERATE:
-        from cgscale.packing import generate
+def __getattr__(name: str) -> Any:  # PEP 562: the table imported on first use
+    if name in _TABLE:
+        from cgscale.packing import table
 
-        return getattr(generate, name)
+        return getattr(table, name)
     raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
 
 
 def __dir__() -> list[str]:
-    return sorted([*globals(), *_GENERATE])
+    return sorted([*globals(), *_TABLE])

@@ -1,14 +1,14 @@
-"""The radius distribution of a packing and what follows from it without drawing one.
+"""The radius distribution a template's packing hook draws its particles' radii from.
 
-Light (numpy and scipy are imported only to draw radii or to compute a truncation that is
-not in the memo): a campaign's expansion (:func:`cgscale.expand.expand`) needs the expected
-particle counts, and a rerun with every run done should not pay for the generator.
-:mod:`cgscale.packing.generate` draws the packings.
+Nothing here knows the particles' shape or the space they fill: a distribution of radii on
+``[rmin, rmax]``, its exact truncated moments, and its draws. Light (numpy and scipy are
+imported only to draw radii or to compute a truncation): a campaign's expansion asks a
+template's ``packing.count`` hook for the expected particle counts, and a rerun with every
+run done should not pay for the generator (:mod:`cgscale.packing`, the hooks' contract).
 """
 
 from __future__ import annotations
 
-import functools
 import math
 from dataclasses import dataclass
 from typing import TYPE_CHECKING, Literal
@@ -16,26 +16,13 @@ from typing import TYPE_CHECKING, Literal
 if TYPE_CHECKING:
     import numpy as np
 
-    from cgscale.memo import Memo
-
-#: Area fraction of the loose (shrunken) packing targeted by the default growth
-#: ratio.  Random sequential addition (RSA) of disks jams near 0.547 in 2D
-#: (slightly higher for polydisperse disks); 0.42 is comfortably below it, so
-#: placement is fast and never close to jamming.
-DEFAULT_LOOSE_FRACTION = 0.42
-
-#: Loose area fractions above this are rejected immediately: RSA of disks with
-#: a size ratio of a few cannot get anywhere near it, so trying would only burn
-#: the attempt budget before failing.
-MAX_LOOSE_FRACTION = 0.70
-
 
 # --------------------------------------------------------------------------- #
 # Radius distribution
 # --------------------------------------------------------------------------- #
 @dataclass(frozen=True)
 class RadiusDistribution:
-    """Distribution of disk radii on ``[rmin, rmax]``.
+    """Distribution of particle radii on ``[rmin, rmax]``.
 
     Parameters
     ----------
@@ -126,30 +113,6 @@ class RadiusDistribution:
         var = 1.0 + (a * pa - b * pb) / z - ((pa - pb) / z) ** 2
         return float(self.std * math.sqrt(max(var, 0.0)))
 
-    def mean_area(self) -> float:
-        """Exact expected disk area ``E[pi r^2]`` of the truncated distribution."""
-        if self.kind == "uniform" and not self._degenerate():
-            lo, hi = self.rmin, self.rmax
-            return math.pi * (hi**3 - lo**3) / (3.0 * (hi - lo))
-        if self._degenerate():
-            m = self.truncated_mean()
-            s = self.truncated_std()
-            return math.pi * (m * m + s * s)
-        # scipy's ndtr for the truncation: kept between commands (every expansion of a
-        # campaign asks for it, a rerun with every run done need not import scipy for it)
-        memo = _memo()
-        key = "mean_area:" + ":".join(
-            repr(float(v)) for v in (self.rmin, self.rmax, self.mean, self.std)
-        )
-        known = memo.get(key)
-        if type(known) is float:
-            return known
-        m = self.truncated_mean()
-        s = self.truncated_std()
-        area = math.pi * (m * m + s * s)
-        memo.put(key, area)
-        return area
-
     def scaled(self, h: float) -> RadiusDistribution:
         """Return the distribution with every length multiplied by ``h``."""
         if not h > 0.0:
@@ -161,13 +124,6 @@ class RadiusDistribution:
             mean=self.mean * h,
             std=self.std * h,
         )
-
-
-@functools.lru_cache(maxsize=1)
-def _memo() -> Memo:
-    from cgscale.memo import Memo
-
-    return Memo("packing", ("scipy", "numpy"))
 
 
 def ndtr(x: float | np.ndarray) -> float | np.ndarray:
@@ -188,39 +144,3 @@ def ndtri(p: float | np.ndarray) -> float | np.ndarray:
 def _phi(x: float) -> float:
     """Standard normal density."""
     return math.exp(-0.5 * x * x) / math.sqrt(2.0 * math.pi)
-
-
-def expected_count(width: float, height: float, porosity: float, dist: RadiusDistribution) -> int:
-    """Number of disks whose expected total area is ``(1 - porosity) W H``.
-
-    Uses the exact ``E[pi r^2]`` of ``dist``.  (The paper's Table 2 counts equal
-    ``floor((1 - n) W H / (pi rbar^2))`` with the mean radius ``rbar``, which
-    ignores the radius variance; for the default Gaussian on ``[0.02, 0.04]``
-    this function is 1.2 % lower.)
-    """
-    _check_domain(width, height, porosity)
-    return round((1.0 - porosity) * width * height / dist.mean_area())
-
-
-def default_growth_ratio(porosity: float) -> float:
-    """Default ratio ``g`` of initial (loose) to final radius.
-
-    ``g = min(1, sqrt(DEFAULT_LOOSE_FRACTION / (1 - porosity)))`` so that the
-    loose area fraction ``(1 - porosity) g^2`` is 0.42, well below the RSA
-    jamming limit (~0.547).  For porosity 0.2 this is ``g = 0.7246``.
-    """
-    if not 0.0 <= porosity < 1.0:
-        raise ValueError(f"porosity must be in [0, 1), got {porosity}")
-    return min(1.0, math.sqrt(DEFAULT_LOOSE_FRACTION / (1.0 - porosity)))
-
-
-def _check_domain(width: float, height: float, porosity: float) -> None:
-    if not (width > 0.0 and height > 0.0 and math.isfinite(width * height)):
-        raise ValueError(f"width and height must be > 0, got {width} x {height}")
-    if not 0.0 <= porosity < 1.0:
-        raise ValueError(f"porosity must be in [0, 1), got {porosity}")
-
-
-# --------------------------------------------------------------------------- #
-# Packing container
-# --------------------------------------------------------------------------- #

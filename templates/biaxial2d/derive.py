@@ -8,10 +8,15 @@ and return numbers; the scaling engine scales the parameters they feed.
 from __future__ import annotations
 
 import math
-from typing import Any
+from collections.abc import Mapping
+from typing import TYPE_CHECKING, Any
 
-from cgscale.packing import DEFAULT_LOOSE_FRACTION, default_growth_ratio
 from cgscale.physics import rayleigh_time, wave_speed
+
+from .discs import DEFAULT_LOOSE_FRACTION, count_discs, default_growth_ratio
+
+if TYPE_CHECKING:
+    from cgscale.packing import Packing, RadiusDistribution
 
 
 def transit_time(height: float, youngs_modulus: float, density: float) -> float:
@@ -57,6 +62,26 @@ def settle_time(sample: Any, material: Any, loading: Any) -> float:
     modulus = contact_modulus(material, sample)
     speed = loading.confining_stress / math.sqrt(material.density * modulus)
     return change / (0.5 * speed)
+
+
+# ---------------------------------------------------------------- the packing
+# (template.yaml, packing: cgscale calls disc_packing for a run's particles, disc_count for
+# their expected number; the discs are in discs.py and disc_packing.py beside this file)
+
+
+def disc_packing(
+    values: Mapping[str, Any], distribution: RadiusDistribution | None, seed: int
+) -> Packing:
+    """A loose, non-overlapping disc packing in [0, width] x [0, height] at the target
+    porosity (random sequential addition, radii shrunk by g; the deck grows them by 1 / g)."""
+    from .disc_packing import generate_discs  # on first use: loading imports no numerics
+
+    return generate_discs(values, distribution, seed)
+
+
+def disc_count(values: Mapping[str, Any], distribution: RadiusDistribution | None) -> int:
+    """The expected number of discs of disc_packing: (1 - porosity) W H / E[pi r^2]."""
+    return count_discs(values, distribution)
 
 
 # ---------------------------------------------------------------- contact laws

@@ -405,16 +405,18 @@ render_checks:
       skin / (2 dt) = {neighbor_skin / (2.0 * preparation_timestep):.3g} m/s of its time step
       (LIGGGHTS refuses it); lower preparation.timestep_fraction or the confining stress
 
-# The packing cgscale generates for each run (random sequential addition of discs in
-# [0, width] x [0, height] at radii shrunk by the packing's g; the deck grows them by
-# growth_ratio = 1 / g). Values are names of parameters; distribution reads a campaign key.
+# The packing of each run, made by derive.py's disc_packing (random sequential addition of
+# discs in [0, width] x [0, height] at radii shrunk by the packing's g; the deck grows them
+# by growth_ratio = 1 / g) from these values, the radius distribution and the packing seed;
+# disc_count is its expected number of discs (expand). Values are names of parameters;
+# distribution reads a campaign key. The deck's `particles` are its records: x, y, radius
+# (final) and diameter (initial).
 packing:
-  width: width
-  height: height
-  porosity: porosity
+  generate: disc_packing
+  count: disc_count
+  values: {width: width, height: height, porosity: porosity, growth_ratio: growth_ratio}
   distribution: keys.sample.radius.distribution
   radius: {min: radius_min, max: radius_max, mean: radius_mean, std: radius_std}
-  growth_ratio: growth_ratio
 
 # Step counts, in order, from the scaled parameters (and the counts before): thermo and
 # dump intervals are whole multiples of each other, the loading a whole number of dump

@@ -157,6 +157,15 @@ def test_an_edit_of_the_template_changes_the_run_ids(tmp_path: Path) -> None:
         (lambda t: t["thermo"]["eps"].update(quantiy="strain"), "thermo.eps.quantiy: unknown"),
         (lambda t: t["verify"].update(measur="x"), "verify.measur: unknown key"),
         (lambda t: t["packing"]["radius"].update(maximum=1), "packing.radius.maximum: unknown"),
+        # the packing is the template's: its hooks are functions of derive.py
+        (
+            lambda t: t["packing"].update(generate="nope"),
+            "packing.generate: 'nope' is not a function of derive.py",
+        ),
+        (
+            lambda t: t["packing"].update(count="radius_mean"),
+            "packing.count: radius_mean() must take 2 arguments (values, distribution)",
+        ),
         (lambda t: t["phases"].update(loading="three"), "phases.loading: the value of"),
         (lambda t: t["run"].update(dimension=4), "run.dimension: '4': 2 (a monolayer) or 3"),
         # a function a section names must be in derive.py and take what cgscale passes

@@ -1,10 +1,11 @@
-"""Tests for cgscale.packing (loose disk packings for the biaxial samples)."""
+"""The biaxial templates' disc packings (templates/biaxial2d/disc_packing.py and discs.py,
+their packing hooks' code, moved from cgscale.packing unchanged) and the core's radius
+distribution."""
 
 from __future__ import annotations
 
 import json
 import math
-from dataclasses import replace
 from pathlib import Path
 
 import numpy as np
@@ -12,17 +13,19 @@ import pytest
 from scipy.spatial import cKDTree
 from scipy.stats import truncnorm
 
-from cgscale.packing import (
-    DEFAULT_LOOSE_FRACTION,
-    Packing,
-    RadiusDistribution,
-    default_growth_ratio,
-    expected_count,
-    generate_packing,
-    packing_summary,
-    read_packing,
-    write_packing,
-)
+from cgscale.deck.templates import template_module, templates_dir
+from cgscale.packing import RadiusDistribution
+
+_DISCS = template_module(templates_dir() / "biaxial2d", "disc_packing")
+DEFAULT_LOOSE_FRACTION = _DISCS.DEFAULT_LOOSE_FRACTION
+Packing = _DISCS.DiscPacking
+default_growth_ratio = _DISCS.default_growth_ratio
+expected_count = _DISCS.expected_count
+generate_packing = _DISCS.generate_packing
+mean_area = _DISCS.mean_area
+packing_summary = _DISCS.packing_summary
+read_packing = _DISCS.read_packing
+write_packing = _DISCS.write_packing
 
 WIDTH, HEIGHT, POROSITY = 6.0, 12.0, 0.2
 RMIN, RMAX = 0.02, 0.04
@@ -125,7 +128,7 @@ def test_overlap_checker_can_fail(big: Packing) -> None:
     y = np.array(big.y)
     x[1], y[1] = x[0] + 0.5 * big.r[0] * big.growth_ratio, y[0]
     x[2] = -0.001
-    bad = replace(big, x=x, y=y)
+    bad = Packing.of(x, y, big.r, big.width, big.height, big.growth_ratio, big.seed)
     assert count_overlaps(bad) >= 1
     assert count_outside(bad) >= 1
 
@@ -192,7 +195,7 @@ def test_distribution_defaults() -> None:
     ref = truncnorm(a, b, loc=0.03, scale=DIST.std)
     assert DIST.truncated_mean() == pytest.approx(ref.mean(), rel=1e-12)
     assert DIST.truncated_std() == pytest.approx(ref.std(), rel=1e-10)
-    assert DIST.mean_area() == pytest.approx(math.pi * ref.moment(2), rel=1e-10)
+    assert mean_area(DIST) == pytest.approx(math.pi * ref.moment(2), rel=1e-10)
 
 
 def test_sample_statistics_gaussian() -> None:
@@ -204,7 +207,7 @@ def test_sample_statistics_gaussian() -> None:
     # Standard error of the mean is 5.2e-6, of the mean area 3.4e-4 (relative).
     assert r.mean() == pytest.approx(DIST.truncated_mean(), abs=2.5e-5)
     assert r.std() == pytest.approx(DIST.truncated_std(), rel=0.005)
-    assert math.pi * np.mean(r**2) == pytest.approx(DIST.mean_area(), rel=1.5e-3)
+    assert math.pi * np.mean(r**2) == pytest.approx(mean_area(DIST), rel=1.5e-3)
 
 
 def test_sample_statistics_uniform_and_skewed() -> None:
@@ -213,8 +216,8 @@ def test_sample_statistics_uniform_and_skewed() -> None:
     r = uni.sample(rng, 400_000)
     assert r.min() >= 1.0 and r.max() <= 3.0
     assert r.std() == pytest.approx(uni.truncated_std(), rel=0.005)
-    assert uni.mean_area() == pytest.approx(math.pi * 13 / 3)
-    assert math.pi * np.mean(r**2) == pytest.approx(uni.mean_area(), rel=2e-3)
+    assert mean_area(uni) == pytest.approx(math.pi * 13 / 3)
+    assert math.pi * np.mean(r**2) == pytest.approx(mean_area(uni), rel=2e-3)
 
     skew = RadiusDistribution("gaussian", 1.0, 2.0, mean=1.2, std=0.5)
     r = skew.sample(rng, 400_000)
@@ -222,7 +225,7 @@ def test_sample_statistics_uniform_and_skewed() -> None:
     assert r.min() >= 1.0 and r.max() <= 2.0
     assert skew.truncated_mean() == pytest.approx(ref.mean(), rel=1e-12)
     assert r.mean() == pytest.approx(ref.mean(), rel=2e-3)
-    assert math.pi * np.mean(r**2) == pytest.approx(skew.mean_area(), rel=3e-3)
+    assert math.pi * np.mean(r**2) == pytest.approx(mean_area(skew), rel=3e-3)
 
 
 def test_distribution_scaled() -> None:
@@ -230,7 +233,7 @@ def test_distribution_scaled() -> None:
     assert (d.rmin, d.rmax) == pytest.approx((0.05, 0.1))
     assert d.mean == pytest.approx(0.075)
     assert d.std == pytest.approx(DIST.std * 2.5)
-    assert d.mean_area() == pytest.approx(DIST.mean_area() * 6.25)
+    assert mean_area(d) == pytest.approx(mean_area(DIST) * 6.25)
 
 
 def test_distribution_validation() -> None:

@@ -156,8 +156,10 @@ def test_status_a_kept_report_and_a_rerun_import_no_numerics(
 MEMO_PROBE = """
 import json, sys
 from cgscale.errors import UnitError
-from cgscale.packing import RadiusDistribution, expected_count
+from cgscale.deck.templates import template_module, templates_dir
+from cgscale.packing import RadiusDistribution
 from cgscale.units import Dimension, parse_quantity
+expected_count = template_module(templates_dir() / "biaxial2d", "discs").expected_count
 values = [
     parse_quantity("100 MPa", "Pa"),
     parse_quantity("2650 kg/m^3", "kg/m^3"),

@@ -1,4 +1,8 @@
-"""Loose, non-overlapping 2D disk packings for the coarse-graining experiments.
+"""Loose, non-overlapping 2D disk packings: the biaxial templates' ``packing.generate``.
+
+Moved from ``cgscale/packing/generate.py`` unchanged in what it draws (the same random
+stream, the same arrays): the core knows no discs, :class:`DiscPacking` is a
+:class:`cgscale.packing.Packing` whose positions are ``(n, 2)``.
 
 The biaxial samples of the paper (Section 4, Table 2) are rectangles of
 ``width x height`` filled with disks whose radii follow a (truncated) Gaussian
@@ -16,27 +20,32 @@ initial diameters ``2 * r * growth_ratio``.
 from __future__ import annotations
 
 import math
+from collections.abc import Mapping
 from dataclasses import dataclass
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 
-from cgscale.packing.distribution import (
+from cgscale.packing import Packing, RadiusDistribution
+
+from .discs import (
     DEFAULT_LOOSE_FRACTION,
     MAX_LOOSE_FRACTION,
-    RadiusDistribution,
-    _check_domain,
+    check_domain,
     default_growth_ratio,
     expected_count,
+    mean_area,
 )
 
 __all__ = [
     "DEFAULT_LOOSE_FRACTION",
     "MAX_LOOSE_FRACTION",
-    "Packing",
+    "DiscPacking",
     "RadiusDistribution",
     "default_growth_ratio",
     "expected_count",
+    "generate_discs",
     "generate_packing",
     "packing_summary",
     "read_packing",
@@ -49,22 +58,16 @@ _CANDIDATE_BUDGET = 8192
 _HEADER_TAG = "# cgscale packing v1"
 
 
-def _readonly(a: np.ndarray | list[float]) -> np.ndarray:
-    arr = np.array(a, dtype=np.float64, copy=True).reshape(-1)
-    arr.setflags(write=False)
-    return arr
-
-
-@dataclass(frozen=True, eq=False)
-class Packing:
+@dataclass(frozen=True, eq=False, kw_only=True)
+class DiscPacking(Packing):
     """A 2D disk packing in the box ``[0, width] x [0, height]``.
 
     Attributes
     ----------
-    x, y, r : numpy.ndarray
-        Centres and *final* radii (float64, read-only, same length).
-    width, height : float
-        Box size.
+    positions : numpy.ndarray
+        ``(n, 2)`` centres ``x, y`` (float64, read-only); ``radius`` the *final* radii.
+    box : mapping
+        ``{"width": W, "height": H}``.
     growth_ratio : float
         Initial/final radius ratio ``g``: disks of radius ``r * g`` centred at
         ``(x, y)`` do not overlap each other nor the box edges.
@@ -72,30 +75,57 @@ class Packing:
         Seed passed to :func:`generate_packing`.
     """
 
-    x: np.ndarray
-    y: np.ndarray
-    r: np.ndarray
-    width: float
-    height: float
     growth_ratio: float
-    seed: int
 
     def __post_init__(self) -> None:
-        x, y, r = _readonly(self.x), _readonly(self.y), _readonly(self.r)
-        if not (x.shape == y.shape == r.shape):
-            raise ValueError("x, y and r must have the same length")
-        object.__setattr__(self, "x", x)
-        object.__setattr__(self, "y", y)
-        object.__setattr__(self, "r", r)
-        object.__setattr__(self, "width", float(self.width))
-        object.__setattr__(self, "height", float(self.height))
+        super().__post_init__()
+        if self.dim != 2 or set(self.box) != {"width", "height"}:
+            raise ValueError("a disc packing has (n, 2) positions and a box width x height")
         object.__setattr__(self, "growth_ratio", float(self.growth_ratio))
-        object.__setattr__(self, "seed", int(self.seed))
+
+    @classmethod
+    def of(
+        cls,
+        x: np.ndarray,
+        y: np.ndarray,
+        r: np.ndarray,
+        width: float,
+        height: float,
+        growth_ratio: float,
+        seed: int,
+    ) -> DiscPacking:
+        """The packing of centres ``x, y`` and final radii ``r`` (same length)."""
+        x, y = np.asarray(x, dtype=np.float64).reshape(-1), np.asarray(y, np.float64).reshape(-1)
+        if not (x.shape == y.shape == np.shape(np.asarray(r).reshape(-1))):
+            raise ValueError("x, y and r must have the same length")
+        return cls(
+            positions=np.column_stack((x, y)),
+            radius=r,
+            box={"width": float(width), "height": float(height)},
+            growth_ratio=growth_ratio,
+            seed=seed,
+        )
 
     @property
-    def n_particles(self) -> int:
-        """Number of disks."""
-        return int(self.r.size)
+    def x(self) -> np.ndarray:
+        return self.positions[:, 0]
+
+    @property
+    def y(self) -> np.ndarray:
+        return self.positions[:, 1]
+
+    @property
+    def r(self) -> np.ndarray:
+        """The final radii."""
+        return self.radius
+
+    @property
+    def width(self) -> float:
+        return self.box["width"]
+
+    @property
+    def height(self) -> float:
+        return self.box["height"]
 
     @property
     def porosity(self) -> float:
@@ -112,39 +142,57 @@ class Packing:
         """Initial radii ``r * growth_ratio`` at which the packing is overlap-free."""
         return self.r * self.growth_ratio
 
-    @property
-    def rmin(self) -> float:
-        """Smallest final radius."""
-        return float(self.r.min())
+    # ---------------------------------------------------------------- for cgscale
 
-    @property
-    def rmax(self) -> float:
-        """Largest final radius."""
-        return float(self.r.max())
+    def columns(self) -> dict[str, np.ndarray]:
+        """The deck's fields: ``x``, ``y``, ``radius`` (final) and ``diameter``, the initial
+        diameter ``2 r g`` the data file holds (the deck grows it by 1 / g)."""
+        return {**super().columns(), "diameter": 2.0 * self.r * self.growth_ratio}
 
-    @property
-    def mean_radius(self) -> float:
-        """Mean final radius."""
-        return float(self.r.mean())
+    def summary(self) -> dict[str, float | int]:
+        return {
+            "n_particles": int(self.n_particles),
+            "porosity": float(self.porosity),
+            "rmin": float(self.rmin),
+            "rmax": float(self.rmax),
+            "mean_radius": float(self.mean_radius),
+        }
 
-    def scaled(self, h: float) -> Packing:
-        """Return the packing with every length (x, y, r, width, height) times ``h``.
+    def extent(self) -> dict[str, float | int]:
+        return {"growth_ratio": self.growth_ratio, "width": self.width, "height": self.height}
 
-        Order and count are preserved; ``growth_ratio`` and ``seed`` are kept.
-        This is the *exact-scaling* geometry: for ``h`` a power of two the
-        result is bit-exactly ``h`` times the original.
+    def to_text(self) -> str:
+        r"""The packing as plain text, byte-for-byte deterministic.
+
+        Format::
+
+            # cgscale packing v1
+            # width <W>
+            # height <H>
+            # growth_ratio <g>
+            # seed <seed>
+            # n <n>
+            # columns: x y r (final radius; initial radius = r * growth_ratio)
+            <x> <y> <r>
+            ...
+
+        Floats are written with ``%.17g`` (exact round trip), lines end in ``\n``.
         """
-        if not h > 0.0:
-            raise ValueError(f"scale factor must be > 0, got {h}")
-        return Packing(
-            x=self.x * h,
-            y=self.y * h,
-            r=self.r * h,
-            width=self.width * h,
-            height=self.height * h,
-            growth_ratio=self.growth_ratio,
-            seed=self.seed,
+        lines = [
+            _HEADER_TAG,
+            f"# width {self.width:.17g}",
+            f"# height {self.height:.17g}",
+            f"# growth_ratio {self.growth_ratio:.17g}",
+            f"# seed {self.seed:d}",
+            f"# n {self.n_particles:d}",
+            "# columns: x y r (final radius; initial radius = r * growth_ratio)",
+        ]
+        lines.extend(
+            f"{a:.17g} {b:.17g} {c:.17g}"
+            for a, b, c in zip(self.x.tolist(), self.y.tolist(), self.r.tolist(), strict=True)
         )
+        lines.append("")
+        return "\n".join(lines)
 
 
 # --------------------------------------------------------------------------- #
@@ -189,7 +237,7 @@ def generate_packing(
     growth_ratio: float | None = None,
     *,
     max_attempts: int = 20000,
-) -> Packing:
+) -> DiscPacking:
     """Generate a loose, non-overlapping disk packing.
 
     Radii are drawn from ``dist`` with ``numpy.random.default_rng(seed)`` until
@@ -225,7 +273,7 @@ def generate_packing(
 
     Returns
     -------
-    Packing
+    DiscPacking
         Final radii ``r`` and centres, in radius-draw order.
 
     Raises
@@ -235,7 +283,7 @@ def generate_packing(
         exceeds ``MAX_LOOSE_FRACTION``, or if a particle cannot be placed within
         ``max_attempts`` tries (the porosity is too low for the growth ratio).
     """
-    _check_domain(width, height, porosity)
+    check_domain(width, height, porosity)
     g = default_growth_ratio(porosity) if growth_ratio is None else float(growth_ratio)
     if not 0.0 < g <= 1.0:
         raise ValueError(f"growth_ratio must be in (0, 1], got {g}")
@@ -253,7 +301,7 @@ def generate_packing(
 
     rng = np.random.default_rng(seed)
     target = (1.0 - porosity) * width * height
-    chunk = int(1.02 * target / dist.mean_area()) + 64
+    chunk = int(1.02 * target / mean_area(dist)) + 64
     r = _draw_radii(rng, dist, target, chunk)
     if r.size == 0:
         raise ValueError("target solid area is smaller than half a particle: no disks")
@@ -264,7 +312,7 @@ def generate_packing(
     y = np.empty_like(r)
     x[order] = xs
     y[order] = ys
-    return Packing(x=x, y=y, r=r, width=width, height=height, growth_ratio=g, seed=seed)
+    return DiscPacking.of(x, y, r, width, height, g, seed)
 
 
 def _place_rsa(
@@ -384,41 +432,12 @@ def _place_rsa(
 # --------------------------------------------------------------------------- #
 # I/O and summary
 # --------------------------------------------------------------------------- #
-def write_packing(packing: Packing, path: str | Path) -> None:
-    r"""Write ``packing`` as plain text, byte-for-byte deterministic.
-
-    Format::
-
-        # cgscale packing v1
-        # width <W>
-        # height <H>
-        # growth_ratio <g>
-        # seed <seed>
-        # n <n>
-        # columns: x y r (final radius; initial radius = r * growth_ratio)
-        <x> <y> <r>
-        ...
-
-    Floats are written with ``%.17g`` (exact round trip), lines end in ``\n``.
-    """
-    lines = [
-        _HEADER_TAG,
-        f"# width {packing.width:.17g}",
-        f"# height {packing.height:.17g}",
-        f"# growth_ratio {packing.growth_ratio:.17g}",
-        f"# seed {packing.seed:d}",
-        f"# n {packing.n_particles:d}",
-        "# columns: x y r (final radius; initial radius = r * growth_ratio)",
-    ]
-    lines.extend(
-        f"{a:.17g} {b:.17g} {c:.17g}"
-        for a, b, c in zip(packing.x.tolist(), packing.y.tolist(), packing.r.tolist(), strict=True)
-    )
-    lines.append("")
-    Path(path).write_bytes("\n".join(lines).encode("ascii"))
+def write_packing(packing: DiscPacking, path: str | Path) -> None:
+    """Write ``packing`` as plain text, byte for byte deterministic (``DiscPacking.to_text``)."""
+    packing.write(path)
 
 
-def read_packing(path: str | Path) -> Packing:
+def read_packing(path: str | Path) -> DiscPacking:
     """Read a file written by :func:`write_packing` (exact round trip)."""
     text = Path(path).read_text(encoding="ascii")
     header: dict[str, str] = {}
@@ -439,24 +458,44 @@ def read_packing(path: str | Path) -> Packing:
     if values.size != 3 * n:
         raise ValueError(f"{path}: header says n={n} but found {values.size / 3:g} rows")
     data = values.reshape(n, 3)
-    return Packing(
-        x=data[:, 0],
-        y=data[:, 1],
-        r=data[:, 2],
-        width=float(header["width"]),
-        height=float(header["height"]),
-        growth_ratio=float(header["growth_ratio"]),
-        seed=int(header["seed"]),
+    return DiscPacking.of(
+        data[:, 0],
+        data[:, 1],
+        data[:, 2],
+        float(header["width"]),
+        float(header["height"]),
+        float(header["growth_ratio"]),
+        int(header["seed"]),
     )
 
 
-def packing_summary(packing: Packing, seconds: float) -> dict[str, float | int]:
+def packing_summary(packing: DiscPacking, seconds: float) -> dict[str, float | int]:
     """JSON-ready summary of a packing and the time it took to generate."""
-    return {
-        "n_particles": int(packing.n_particles),
-        "porosity": float(packing.porosity),
-        "rmin": float(packing.rmin),
-        "rmax": float(packing.rmax),
-        "mean_radius": float(packing.mean_radius),
-        "seconds": float(seconds),
-    }
+    return {**packing.summary(), "seconds": float(seconds)}
+
+
+# --------------------------------------------------------------------------- #
+# The hooks (template.yaml, packing:)
+# --------------------------------------------------------------------------- #
+def generate_discs(
+    values: Mapping[str, Any], distribution: RadiusDistribution | None, seed: int
+) -> DiscPacking:
+    """``packing.generate`` (derive.py's ``disc_packing``): the loose disc packing of
+    ``values`` ``width``, ``height``, ``porosity`` (and, when given, the deck's
+    ``growth_ratio``, which must undo the packing's ``g``: the deck grows the discs by it)."""
+    if distribution is None:
+        raise ValueError("a disc packing needs packing.radius")
+    packing = generate_packing(
+        float(values["width"]),
+        float(values["height"]),
+        float(values["porosity"]),
+        distribution,
+        seed,
+    )
+    if "growth_ratio" in values:
+        growth, g = float(values["growth_ratio"]), packing.growth_ratio
+        if not math.isclose(growth * g, 1.0, rel_tol=1e-9):
+            raise ValueError(
+                f"growth ratio {growth} does not undo the packing's {g} (1/g expected)"
+            )
+    return packing
