@@ -131,3 +131,22 @@ def test_the_beverloo_fit_recovers_a_known_law() -> None:
     assert out["prediction"][at] > out["band"][at]
     inside = np.abs(np.asarray(out["residuals"])) <= np.asarray(out["prediction"])
     assert inside.sum() >= 10  # 95 % of 12, give or take
+
+
+@pytest.mark.parametrize("scaling", ["rule", "kept"])
+def test_a_rule_that_scales_gravity_stretches_the_settling(tmp_path: Path, scaling: str) -> None:
+    """The settling is gravity-driven: under the exact laws' g / h it lasts sqrt(h) times
+    as long (to a thermo interval); with g kept, as long as at h = 1."""
+    from cgscale.expand import expand
+    from cgscale.spec.load import load_campaign
+
+    campaign = {**CAMPAIGN, "scale_factors": [1, 2, 3], "seeds": 1}
+    campaign["gravity"] = {"g": "9.81 m/s^2", "scaling": scaling}
+    plans = {p.factor: p for p in expand(load_campaign(write_yaml(tmp_path / "h.yaml", campaign)))}
+    for h, plan in plans.items():
+        dt = plan.parameters["timestep"]
+        g = plan.parameters["g_rule" if scaling == "rule" else "g_kept"]
+        assert g == pytest.approx(9.81 / h if scaling == "rule" else 9.81, rel=1e-12)
+        settle = plan.steps["settle"] * dt
+        stretch = h**0.5 if scaling == "rule" else 1.0
+        assert 0.3 * stretch <= settle < 0.3 * stretch + plan.steps["thermo"] * dt + 1e-12, h
