@@ -120,6 +120,11 @@ SCRIPTS = [
         ["RESULTS/paper/timestep", "--reference", "0.05", "--criterion", "timestep"],
         ["paper/timestep/paired.md", "paper/timestep/paired.csv"],
     ),
+    (
+        "paper/paired.py",
+        ["RESULTS/paper/rate_fast", "--reference", "0.001 1/s", "--criterion", "rate"],
+        ["paper/rate_fast/paired.md", "paper/rate_fast/paired.csv"],
+    ),
 ]
 
 
