@@ -24,7 +24,9 @@ Every run's discharge rate and bulk density are fitted again from its curve
   tested (its range from e(h_1)'s interval): where |e| grows more slowly than h - 1, as
   here, the chord lies below the curve and its crossing bounds h_max from above; beside
   them Beverloo's, the h at which each prediction reaches -eps
-  (gravity kept and the slot alone: (D / d - (1 - eps)^(2/3) (D / d - k)) / k).
+  (gravity kept and the slot alone: (D / d - (1 - eps)^(2/3) (D / d - k)) / k);
+- per width and h > 1: gravity's share, the exact laws' mean rate under g / h over the same
+  laws' with g kept, beside Beverloo's h^(-1/2).
 
 Writes ``cg.md``, ``cg.csv`` and ``fig_cg.png`` / ``.svg`` in this folder.
 """
@@ -61,6 +63,10 @@ def _campaign_values(read) -> float:
 #: eps of h_max(eps): the campaigns' analysis.tolerance
 EPS = _campaign_values(lambda spec: float(spec.analysis.tolerance))
 RATE, DENSITY = "discharge_rate", "bulk_density"
+#: the rule whose runs are the exact laws with g kept: with ``gravity.scaling: kept`` the
+#: exact laws give hopper3d the parameters this rule does (``cgscale expand`` gives the two
+#: the same run ids), so the exact laws' rate under g / h over this rule's is gravity's share
+G_KEPT_TWIN = "liggghts_pfm"
 
 
 def beverloo_k() -> dict[str, float]:
@@ -195,6 +201,38 @@ def study(folder: Path, campaign: str, beverloo: dict[str, float]) -> tuple[list
     return rows, fits
 
 
+def gravity_share(frame: pd.DataFrame) -> list[dict[str, float]]:
+    """Per width and h > 1: the mean rate of the rule that scales g by 1 / h over its twin's
+    with g kept (:data:`G_KEPT_TWIN`), with a 95 % interval (delta method for a ratio of
+    two independent means, normal quantile), beside Beverloo's h^(-1/2)."""
+    out = []
+    scaled = frame[(frame.gravity_exponent == -1) & (frame.h > 1.0)]
+    for r in scaled.itertuples():
+        twin = frame[
+            (frame.orifice_over_d == r.orifice_over_d)
+            & (frame.rule == G_KEPT_TWIN)
+            & (frame.h == r.h)
+        ].iloc[0]
+        ratio = r.mean_rate_kg_per_s / twin.mean_rate_kg_per_s
+        rel = math.hypot(
+            r.sd_rate_kg_per_s / (r.mean_rate_kg_per_s * math.sqrt(r.runs)),
+            twin.sd_rate_kg_per_s / (twin.mean_rate_kg_per_s * math.sqrt(twin.runs)),
+        )
+        half = 1.96 * ratio * rel
+        out.append(
+            {
+                "orifice_over_d": r.orifice_over_d,
+                "rule": r.rule,
+                "h": r.h,
+                "ratio": ratio,
+                "lo": ratio - half,
+                "hi": ratio + half,
+                "sqrt_g": r.h ** (0.5 * r.gravity_exponent),
+            }
+        )
+    return out
+
+
 def main() -> None:
     beverloo = beverloo_k()
     rows, fits = [], []
@@ -272,6 +310,26 @@ def main() -> None:
                 f"{r['walls_h_max']:.2f} [{r['walls_h_max_lo']:.2f}, {r['walls_h_max_hi']:.2f}]",
             ]
             for r in fits
+        ],
+    )
+    lines += [
+        "",
+        "Gravity's share: the mean rate of the rule that scales g by 1 / h over that of "
+        f"`{G_KEPT_TWIN}`, the same laws with g kept (95 % interval: delta method for a ratio "
+        "of two independent means; clogged runs counted), beside Beverloo's sqrt(g) factor:",
+        "",
+    ]
+    lines += table(
+        ["D / d", "rule", "h", f"rate / {G_KEPT_TWIN}'s [95 %]", "h^(-1/2)"],
+        [
+            [
+                f"{r['orifice_over_d']:.3g}",
+                r["rule"],
+                f"{r['h']:g}",
+                f"{r['ratio']:.3f} [{r['lo']:.3f}, {r['hi']:.3f}]",
+                f"{r['sqrt_g']:.3f}",
+            ]
+            for r in gravity_share(frame)
         ],
     )
     (HERE / "cg.md").write_text("\n".join(lines) + "\n", encoding="utf-8")
