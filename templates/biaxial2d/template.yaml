@@ -290,7 +290,12 @@ parameters:
                        from: "(preparation.timestep_fraction or numerics.timestep_fraction) * contact_time(material, sample)",
                        doc: "the preparation's time step (growth and consolidation): preparation.timestep_fraction, default numerics.timestep_fraction, of the same contact time"}
   neighbor_skin:      {quantity: length, level: particle, from: 0.5 * sample.radius.min,
-                       doc: "neighbour skin, half the smallest radius"}
+                       doc: "the preparation's neighbour skin, half the smallest radius (the radii grow
+                         between the growth's neighbour-list builds)"}
+  loading_neighbor_skin: {quantity: length, level: particle, from: 0.15 * sample.radius.min,
+                       doc: "the loading's neighbour skin, 0.15 of the smallest radius: the quasi-static
+                         loading moves the grains little, so a thinner skin lists fewer pairs
+                         (6-8 % less time per step than half the radius at h = 1, docs/notes/liggghts.md)"}
   adapt_interval:     {unit: "1", level: particle, from: 10,
                        doc: "steps between radius updates during growth"}
   growth_chunks:      {unit: "1", level: particle, from: 5,
@@ -394,11 +399,11 @@ render_checks:
       the plate's ramp ({ramp_duration:.3g} s, loading.ramp_transits) must end before
       max_axial_strain is reached ({max_axial_strain / axial_strain_rate:.3g} s at full
       speed); lower loading.ramp_transits or load further
-  - require: max(servo_velocity, preparation_servo_velocity) < neighbor_skin / (2.0 * timestep)
+  - require: servo_velocity < loading_neighbor_skin / (2.0 * timestep)
     message: >-
-      servo velocity {max(servo_velocity, preparation_servo_velocity):.3g} m/s must stay below skin / (2 dt) =
-      {neighbor_skin / (2.0 * timestep):.3g} m/s (LIGGGHTS refuses it); lower the confining
-      stress or the time step
+      servo velocity {servo_velocity:.3g} m/s must stay below skin / (2 dt) =
+      {loading_neighbor_skin / (2.0 * timestep):.3g} m/s of the loading (LIGGGHTS refuses it);
+      lower the confining stress or the time step
   - require: preparation_servo_velocity < neighbor_skin / (2.0 * preparation_timestep)
     message: >-
       the preparation's servo velocity {preparation_servo_velocity:.3g} m/s must stay below
