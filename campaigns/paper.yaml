@@ -11,22 +11,24 @@
 #   template's default `loading.ramp_transits`), so its start is no impact;
 # - the window [0, 0.2 %] spans about 12 transits of the packing's wave at h = 1
 #   (`window_transits` in samples.csv; the issue asks at least 10), and the loading ends at
-#   0.21 %, the window and a twentieth (five thermo rows past its end);
-# - the loading's time step is 0.2 of the smallest grain's Rayleigh time: on the same
-#   prepared samples the loading's gradient at 0.2 is within 1 % of the one at 0.05, pooled
-#   over h (docs/results/paper/timestep/); the preparation's is 0.3 (its end criteria, the
-#   confining stress, the kinetic energy and the porosity, are the same at any time step;
-#   docs/results/paper/README.md compares its samples with the replicate prepared at 0.2);
-# - campaign_seed 2028: packings of their own, none shared with an earlier study (2026 is
-#   the replicate prepared at 0.2, docs/results/paper/replicate_2026/; 2027 rate_fast;
-#   docs/results/paper/quasistatic.md checks it from the committed campaign files).
+#   0.22 %, the window and a tenth;
+# - the loading's and the preparation's time steps are 0.2 of the smallest grain's Rayleigh
+#   time: on the same prepared samples the loading's gradient at 0.2 is within 1 % of the
+#   one at 0.05, pooled over h (docs/results/paper/timestep/);
+# - campaign_seed 2026: packings of their own, none shared with an earlier study
+#   (docs/results/paper/quasistatic.md checks it from the committed campaign files).
+# Since the committed run (commit 8e782d8), the template's loading uses a thinner neighbour
+# skin (loading_neighbor_skin, 6-8 % faster per step): a run of this campaign now gives new
+# run ids and the same physics, not the same bits. The same campaign prepared at 0.3 of the
+# Rayleigh time (docs/results/paper/prep_fast/paper.yaml) ran in 114 min but broke three of
+# the study's criteria (docs/results/paper/prep_fast/README.md).
 campaign: paper
 template: biaxial2d
 mode: coarse_grain
 rule: exact
 scale_factors: [1, 2, 2.2, 2.42, 2.662, 2.9282, 3.2210, 3.5430, 4]
 seeds: 20
-campaign_seed: 2028
+campaign_seed: 2026
 sample:
   width: 6 m
   height: 12 m
@@ -42,14 +44,14 @@ material:
 loading:
   confining_stress: 100 kPa
   axial_strain_rate: 0.001 1/s
-  max_axial_strain: 0.0021
+  max_axial_strain: 0.0022
   lateral_servo: pid
 consolidation:
   kinetic_energy_tolerance: 0.1
 preparation:
   porosity_control: true
   servo_speed_factor: 5
-  timestep_fraction: 0.3
+  timestep_fraction: 0.2
 numerics:
   timestep_fraction: 0.2
 analysis:

@@ -9,7 +9,8 @@ slope's interval with the h = 1 reference's uncertainty, the step model and the 
 tests. Writes ``hmax.csv``, ``hmax.md``, the h_max entries of ``summary.json`` and
 ``fig_hmax`` in each; the primary measure refitted must equal the folder's ``samples.csv``.
 The dynamic paper study's folder is rebuilt by ``paper/dynamic/hmax.py`` (it also pools its
-two replicates); the quasi-static one, ``paper/``, is refitted here.
+two replicates); the quasi-static one, ``paper/``, and the same study prepared faster,
+``paper/prep_fast/``, are refitted here.
 """
 
 from __future__ import annotations
@@ -28,6 +29,7 @@ FOLDERS = (
     ("causes/size", "biaxial2d"),
     ("paper/dynamic/rate_check/slow", "biaxial2d"),
     ("paper", "biaxial2d"),
+    ("paper/prep_fast", "biaxial2d"),
     ("triaxial3d", "triaxial3d_periodic"),
     ("hopper/cg_narrow", "hopper3d"),
     ("hopper/cg_wide", "hopper3d"),

@@ -47,6 +47,7 @@ SCRIPTS = [
                 "causes/size",
                 "paper/dynamic/rate_check/slow",
                 "paper",
+                "paper/prep_fast",
                 "triaxial3d",
                 "hopper/cg_narrow",
                 "hopper/cg_wide",
@@ -82,6 +83,10 @@ SCRIPTS = [
             "paper/quasistatic.csv",
             "paper/versus_dynamic.md",
             "paper/versus_dynamic.csv",
+            "paper/versus_prep_fast.md",
+            "paper/versus_prep_fast.csv",
+            "paper/prep_fast/quasistatic.md",
+            "paper/prep_fast/quasistatic.csv",
         ],
     ),
     (

@@ -1,24 +1,30 @@
-"""The quasi-static paper study's own checks, its cost, and its bias against the dynamic study.
+"""The quasi-static paper study's own checks, its cost, and its bias against the dynamic study
+and against the same study prepared faster.
 
     .venv/bin/python docs/results/paper/quasistatic.py
 
-Reads, in this folder: ``samples.csv``, ``curves.csv.gz``, ``table3.csv`` (the report's, of
-the study run by ``campaigns/paper.yaml``), ``timeline.csv`` (``timeline.py``: when each run
-ran and whether it made its prepared state), and ``dynamic/`` (the same files of the study
-loaded at 0.025 1/s, with its campaign ``dynamic/paper.yaml``). Writes beside this file:
+Reads, in this folder: ``samples.csv``, ``curves.csv.gz``, ``table3.csv``, ``summary.json``
+(the report's, of the study run by ``campaigns/paper.yaml``), ``timeline.csv``
+(``timeline.py``: when each run ran and whether it made its prepared state); the same files of
+``prep_fast/`` (the study run again with its preparation at 0.3 of the Rayleigh time, on other
+packings, with its campaign ``prep_fast/paper.yaml``) and of ``dynamic/`` (the study loaded
+at 0.025 1/s, with its campaign ``dynamic/paper.yaml``). Writes:
 
-- ``quasistatic.md`` / ``quasistatic.csv``: per h, the criteria of issue 21 for this study:
-  the samples, the first axial stress of the loading over sigma_c (the plate's start without
-  impact), the wave transits each strain window spans, the preparation's share of the steps,
-  the loading's end against the window's; the packings' independence of every earlier
-  paper-size campaign (their packing seeds, derived from the committed campaign files); and
-  the wall time and where it went, from ``timeline.csv``;
+- ``quasistatic.md`` / ``quasistatic.csv``, here and in ``prep_fast/`` for that run: per
+  h, the criteria of issue 21: the samples, the first axial stress of the loading over
+  sigma_c (the plate's start without impact), the wave transits each strain window spans, the
+  preparation's share of the steps, the loading's end against the window's; the packings'
+  independence of every earlier paper-size campaign (their packing seeds, derived from the
+  committed campaign files); and the wall time and where it went, from ``timeline.csv``;
 - ``versus_dynamic.md`` / ``versus_dynamic.csv``: per h, the mean gradient of the dynamic study
   over this one's, and the signed bias of each (against its own h = 1 mean, theory lambda_F x
   that mean) and their difference with a bootstrap interval
   (:func:`cgscale.stats.bias_model.bias_difference`; the two studies' packings are distinct,
   so no sample is shared and the resampling is independent), with the smallest difference
-  the data would detect; and the two slopes of e = a (h - 1) (``summary.json`` of each).
+  the data would detect; and the two slopes of e = a (h - 1) (``summary.json`` of each);
+- ``versus_prep_fast.md`` / ``versus_prep_fast.csv``: the same of ``prep_fast/`` against this
+  study, and per h the prepared samples of both (porosity, coordination, preparation steps):
+  what the preparation's time step and the packings change.
 """
 
 from __future__ import annotations
@@ -42,7 +48,9 @@ from cgscale.stats.markdown import number_or_dash
 HERE = Path(__file__).resolve().parent
 CAMPAIGN = campaigns_dir() / "paper.yaml"
 DYNAMIC = HERE / "dynamic"
-#: every earlier campaign on the paper's sample (W 6 x H 12 m), committed with its results
+PREP_FAST = HERE / "prep_fast"
+#: every campaign on the paper's sample (W 6 x H 12 m) committed with its results before this
+#: study, and before ``prep_fast/`` (which came after it)
 EARLIER = (
     DYNAMIC / "paper.yaml",  # and its previous replicate: the same campaign_seed and seeds
     DYNAMIC / "rate_check" / "rate_check.yaml",
@@ -50,6 +58,7 @@ EARLIER = (
     HERE / "rate" / "rate.yaml",
     HERE / "timestep" / "timestep.yaml",
 )
+EARLIER_THAN_PREP_FAST = (*EARLIER, HERE / "rate_fast" / "rate.yaml", CAMPAIGN)
 #: the criteria of issue 21
 FIRST_STRESS_TOLERANCE = 0.02
 MIN_TRANSITS = 10.0
@@ -141,15 +150,22 @@ def wall_lines(timeline: pd.DataFrame, workers: int) -> list[str]:
     ]
 
 
-def versus_dynamic(
-    quasi: pd.DataFrame, dynamic: pd.DataFrame, factors: dict[float, float]
+def versus(
+    ours: pd.DataFrame,
+    other: pd.DataFrame,
+    factors: dict[float, float],
+    names: tuple[str, str],
 ) -> pd.DataFrame:
-    quasi = quasi.assign(cluster="quasi-static:" + quasi["seed"].astype(str))
-    dynamic = dynamic.assign(cluster="dynamic:" + dynamic["seed"].astype(str))
+    """Per h: the other study's mean gradient over ours (minus 1, Welch interval), each
+    study's signed bias and the other's minus ours. ``names``: (ours, the other's), the
+    columns' words."""
+    mine, theirs = names
+    ours = ours.assign(cluster=f"{mine}:" + ours["seed"].astype(str))
+    other = other.assign(cluster=f"{theirs}:" + other["seed"].astype(str))
     rows = []
-    for h in sorted(quasi["h"].unique()):
-        gq = quasi.loc[np.isclose(quasi["h"], h), "gradient"]
-        gd = dynamic.loc[np.isclose(dynamic["h"], h), "gradient"]
+    for h in sorted(ours["h"].unique()):
+        gq = ours.loc[np.isclose(ours["h"], h), "gradient"]
+        gd = other.loc[np.isclose(other["h"], h), "gradient"]
         ratio = gd.mean() / gq.mean()
         parts = [
             gd.var(ddof=1) / (len(gd) * gd.mean() ** 2),
@@ -160,21 +176,21 @@ def versus_dynamic(
         t = float(stats.t.ppf(0.975, dof))
         row = {
             "h": h,
-            "n_quasi_static": len(gq),
-            "n_dynamic": len(gd),
-            "gradient_quasi_static_N": gq.mean(),
-            "gradient_dynamic_N": gd.mean(),
-            "dynamic_over_quasi_static": ratio - 1.0,
+            f"n_{mine}": len(gq),
+            f"n_{theirs}": len(gd),
+            f"gradient_{mine}_N": gq.mean(),
+            f"gradient_{theirs}_N": gd.mean(),
+            f"{theirs}_over_{mine}": ratio - 1.0,
             "ratio_lo": ratio - 1.0 - t * se,
             "ratio_hi": ratio - 1.0 + t * se,
         }
         if h != 1:
             factor = factors[h]
-            for name, frame in (("quasi_static", quasi), ("dynamic", dynamic)):
+            for name, frame in ((mine, ours), (theirs, other)):
                 at_one = frame.loc[np.isclose(frame["h"], 1.0), "gradient"].mean()
                 at_h = frame.loc[np.isclose(frame["h"], h), "gradient"].mean()
                 row[f"bias_{name}"] = at_h / (factor * at_one) - 1.0
-            diff = bias_difference(dynamic, quasi, h, factor, cluster="cluster")
+            diff = bias_difference(other, ours, h, factor, cluster="cluster")
             row.update(
                 {
                     "bias_difference": diff["difference"],
@@ -196,18 +212,24 @@ def pct(x: float) -> str:
     return number_or_dash(float(x), "+.1%")
 
 
-def main() -> None:
-    spec = load_campaign(CAMPAIGN, max_runs=None)
+def criteria(folder: Path, campaign: Path, earlier: tuple[Path, ...]) -> None:
+    """``quasistatic.md`` / ``.csv`` of the study in ``folder``, run by ``campaign``."""
+    spec = load_campaign(campaign, max_runs=None)
     sigma_c = spec.loading.confining_stress
     window = spec.analysis.strain_window
-    samples = pd.read_csv(HERE / "samples.csv")
-    curves = pd.read_csv(HERE / "curves.csv.gz")
+    samples = pd.read_csv(folder / "samples.csv")
+    curves = pd.read_csv(folder / "curves.csv.gz")
     table = per_h(samples, first_loading_stress(curves, sigma_c))
-    table.to_csv(HERE / "quasistatic.csv", index=False, float_format="%.6g")
+    table.to_csv(folder / "quasistatic.csv", index=False, float_format="%.6g")
 
     ours = {derived_seed(spec.campaign_seed, s, "packing") for s in spec.seeds}
     shared = {
-        path.relative_to(HERE).as_posix(): len(ours & packing_seeds(path)) for path in EARLIER
+        (
+            path.relative_to(HERE)
+            if path.is_relative_to(HERE)
+            else Path(path.parent.name, path.name)
+        ).as_posix(): len(ours & packing_seeds(path))
+        for path in earlier
     }
     loading_end = spec.loading.max_axial_strain
     at_one = table[table["h"] == 1].iloc[0]
@@ -244,11 +266,14 @@ def main() -> None:
             f"{loading_end:g} against {window[1]:g}",
         ),
     ]
+    where = "docs/results/" + folder.relative_to(HERE.parent).as_posix()
     lines = [
         "# The quasi-static paper study: its criteria and its cost",
         "",
-        "Written by `docs/results/paper/quasistatic.py` from `samples.csv`, `curves.csv.gz`,",
-        "`timeline.csv` and the committed campaign files (issue 21's criteria).",
+        f"Written by `docs/results/paper/quasistatic.py` from `{where}/` (`samples.csv`,",
+        "`curves.csv.gz`, `timeline.csv`) and the committed campaign files (the study's",
+        f"`{campaign.relative_to(campaign.parent.parent).as_posix()}` and the earlier ones):"
+        " issue 21's criteria.",
         "",
         "| criterion | met | measured |",
         "|---|---|---|",
@@ -266,23 +291,110 @@ def main() -> None:
             f"| {r['steps_preparation_mean']:.0f} | {r['steps_loading_mean']:.0f} "
             f"| {r['preparation_share_mean']:.1%} | {r['wall_s_mean']:.1f} |"
         )
-    timeline_path = HERE / "timeline.csv"
+    timeline_path = folder / "timeline.csv"
     if timeline_path.is_file():
         lines += ["", "## Wall time and where it went", ""]
         lines += wall_lines(pd.read_csv(timeline_path), spec.execution.workers)
-    (HERE / "quasistatic.md").write_text("\n".join(lines) + "\n", encoding="utf-8")
+    (folder / "quasistatic.md").write_text("\n".join(lines) + "\n", encoding="utf-8")
 
-    factors = {
+
+def versus_lines(versus_table: pd.DataFrame, names: tuple[str, str], labels: tuple[str, str]):
+    """The per-h table of :func:`versus`: ``labels`` name the studies in its header."""
+    mine, theirs = names
+    ours_label, their_label = labels
+    lines = [
+        f"| h | {their_label} / {ours_label} - 1 [95 %] | bias, {ours_label} "
+        f"| bias, {their_label} | {their_label} - {ours_label} [95 %] | smallest detectable |",
+        "|---|---|---|---|---|---|",
+    ]
+    for _, r in versus_table.iterrows():
+        get = {k: r.get(k, math.nan) for k in versus_table.columns}
+        lines.append(
+            f"| {number_or_dash(r['h'], 'g')} | {pct(get[f'{theirs}_over_{mine}'])} "
+            f"[{pct(get['ratio_lo'])}, {pct(get['ratio_hi'])}] "
+            f"| {pct(get.get(f'bias_{mine}', math.nan))} "
+            f"| {pct(get.get(f'bias_{theirs}', math.nan))} "
+            f"| {pct(get.get('bias_difference', math.nan))} "
+            f"[{pct(get.get('bias_difference_lo', math.nan))}, "
+            f"{pct(get.get('bias_difference_hi', math.nan))}] "
+            f"| {number_or_dash(get.get('bias_difference_smallest_detectable'), '.1%')} |"
+        )
+    return lines
+
+
+def slope_lines(ours: Path, other: Path, labels: tuple[str, str]) -> list[str]:
+    """The two slopes of e = a (h - 1) and their difference (independent studies)."""
+    ours_label, their_label = labels
+    sq, sd = slope_of(ours), slope_of(other)
+    lines = ["Slope of e = a (h - 1) (the h = 1 reference's uncertainty counted, `summary.json`):"]
+    if any(x.get(k) is None for x in (sq, sd) for k in ("slope", "slope_se", "slope_dof")):
+        return [*lines, "not computed: a study has no slope (no h > 1 samples)."]
+    difference = sd["slope"] - sq["slope"]
+    se = math.hypot(sd["slope_se"], sq["slope_se"])
+    # Welch-Satterthwaite: the difference's degrees of freedom from each slope's own
+    dof = se**4 / sum(x["slope_se"] ** 4 / x["slope_dof"] for x in (sd, sq))
+    half = t_quantile(dof) * se
+    lines.append(
+        f"{ours_label} {sq['slope']:+.4f} [{sq['slope_lo']:+.4f}, {sq['slope_hi']:+.4f}], "
+        f"{their_label} {sd['slope']:+.4f} [{sd['slope_lo']:+.4f}, {sd['slope_hi']:+.4f}]; "
+        f"{their_label} - {ours_label} {difference:+.4f} "
+        f"[{difference - half:+.4f}, {difference + half:+.4f}] (t, {dof:.0f} dof, "
+        f"independent studies), smallest detectable {smallest_detectable(se):.4f}."
+    )
+    return lines
+
+
+def welch(a: pd.Series, b: pd.Series) -> tuple[float, float, float]:
+    """mean(a) - mean(b) and its 95 % Welch interval."""
+    va, vb = a.var(ddof=1) / len(a), b.var(ddof=1) / len(b)
+    dof = (va + vb) ** 2 / (va**2 / (len(a) - 1) + vb**2 / (len(b) - 1))
+    half = float(stats.t.ppf(0.975, dof)) * math.sqrt(va + vb)
+    d = a.mean() - b.mean()
+    return d, d - half, d + half
+
+
+def prepared_samples(ours: pd.DataFrame, other: pd.DataFrame) -> pd.DataFrame:
+    """Per h, the prepared samples of both studies: porosity, coordination and preparation
+    steps, each study's mean and the other's minus ours (95 % Welch interval)."""
+    rows = []
+    for h in sorted(ours["h"].unique()):
+        a = other[np.isclose(other["h"], h)]
+        b = ours[np.isclose(ours["h"], h)]
+        row: dict[str, float] = {"h": h}
+        for column in ("porosity", "coordination", "steps_preparation"):
+            d, lo, hi = welch(a[column], b[column])
+            row.update(
+                {
+                    f"{column}_study": b[column].mean(),
+                    f"{column}_prep_fast": a[column].mean(),
+                    f"{column}_difference": d,
+                    f"{column}_difference_lo": lo,
+                    f"{column}_difference_hi": hi,
+                }
+            )
+        rows.append(row)
+    return pd.DataFrame(rows)
+
+
+def factors_of(folder: Path) -> dict[float, float]:
+    return {
         float(h): float(f)
-        for h, f in pd.read_csv(HERE / "table3.csv")
+        for h, f in pd.read_csv(folder / "table3.csv")
         .query("measure == @MEASURE")[["h", "lambda_F"]]
         .itertuples(index=False)
     }
-    quasi = without_gradient_units(samples, "N")
+
+
+def main() -> None:
+    criteria(HERE, CAMPAIGN, EARLIER)
+    criteria(PREP_FAST, PREP_FAST / "paper.yaml", EARLIER_THAN_PREP_FAST)
+
+    factors = factors_of(HERE)
+    quasi = without_gradient_units(pd.read_csv(HERE / "samples.csv"), "N")
     dynamic = without_gradient_units(pd.read_csv(DYNAMIC / "samples.csv"), "N")
-    versus = versus_dynamic(quasi, dynamic, factors)
-    versus.to_csv(HERE / "versus_dynamic.csv", index=False, float_format="%.6g")
-    sq, sd = slope_of(HERE), slope_of(DYNAMIC)
+    names, labels = ("quasi_static", "dynamic"), ("quasi-static", "dynamic")
+    table = versus(quasi, dynamic, factors, names)
+    table.to_csv(HERE / "versus_dynamic.csv", index=False, float_format="%.6g")
     lines = [
         "# The dynamic study (0.025 1/s, window [0, 0.1 %]) against the quasi-static one",
         "",
@@ -293,42 +405,53 @@ def main() -> None:
         "h = 1 mean; their difference with a bootstrap interval over both studies' samples, and",
         "the smallest difference the data detect (5 % test, power 80 %).",
         "",
-        "| h | dynamic / quasi-static - 1 [95 %] | bias, quasi-static | bias, dynamic "
-        "| dynamic - quasi-static [95 %] | smallest detectable |",
+        *versus_lines(table, names, labels),
+        "",
+        *slope_lines(HERE, DYNAMIC, labels),
+    ]
+    (HERE / "versus_dynamic.md").write_text("\n".join(lines) + "\n", encoding="utf-8")
+
+    fast = without_gradient_units(pd.read_csv(PREP_FAST / "samples.csv"), "N")
+    names, labels = ("study", "prep_fast"), ("this study", "prep_fast")
+    table = versus(quasi, fast, factors, names)
+    state = prepared_samples(quasi, fast)
+    table.merge(state, on="h").to_csv(
+        HERE / "versus_prep_fast.csv", index=False, float_format="%.6g"
+    )
+    lines = [
+        "# The study prepared at 0.3 of the Rayleigh time (`prep_fast/`) against this one (0.2)",
+        "",
+        "Written by `docs/results/paper/quasistatic.py` from `samples.csv`, `table3.csv`,",
+        "`summary.json` and `prep_fast/`: the same campaign but for the preparation's time",
+        "step (0.3 there, 0.2 here), the packings (campaign_seed 2028 there, 2026 here), the",
+        "loading's neighbour skin and its end (0.21 % there, 0.22 % here; the window is [0, 0.2 %]",
+        "in both). Distinct packings: the two studies are independent. Columns as in",
+        "`versus_dynamic.md`.",
+        "",
+        *versus_lines(table, names, labels),
+        "",
+        *slope_lines(HERE, PREP_FAST, labels),
+        "",
+        "The prepared samples: each study's mean, and prep_fast's minus this study's",
+        "(95 % Welch interval).",
+        "",
+        "| h | porosity (this study, prep_fast) | difference [95 %] "
+        "| coordination (this study, prep_fast) | difference [95 %] "
+        "| preparation steps (this study, prep_fast) |",
         "|---|---|---|---|---|---|",
     ]
-    for _, r in versus.iterrows():
-        get = {k: r.get(k, math.nan) for k in versus.columns}
+    for _, r in state.iterrows():
         lines.append(
-            f"| {number_or_dash(r['h'], 'g')} | {pct(get['dynamic_over_quasi_static'])} "
-            f"[{pct(get['ratio_lo'])}, {pct(get['ratio_hi'])}] "
-            f"| {pct(get.get('bias_quasi_static', math.nan))} "
-            f"| {pct(get.get('bias_dynamic', math.nan))} "
-            f"| {pct(get.get('bias_difference', math.nan))} "
-            f"[{pct(get.get('bias_difference_lo', math.nan))}, "
-            f"{pct(get.get('bias_difference_hi', math.nan))}] "
-            f"| {number_or_dash(get.get('bias_difference_smallest_detectable'), '.1%')} |"
+            f"| {number_or_dash(r['h'], 'g')} "
+            f"| {r['porosity_study']:.4f}, {r['porosity_prep_fast']:.4f} "
+            f"| {r['porosity_difference']:+.4f} [{r['porosity_difference_lo']:+.4f}, "
+            f"{r['porosity_difference_hi']:+.4f}] "
+            f"| {r['coordination_study']:.3f}, {r['coordination_prep_fast']:.3f} "
+            f"| {r['coordination_difference']:+.3f} [{r['coordination_difference_lo']:+.3f}, "
+            f"{r['coordination_difference_hi']:+.3f}] "
+            f"| {r['steps_preparation_study']:.0f}, {r['steps_preparation_prep_fast']:.0f} |"
         )
-    lines += [
-        "",
-        "Slope of e = a (h - 1) (the h = 1 reference's uncertainty counted, `summary.json`):",
-    ]
-    if any(x.get(k) is None for x in (sq, sd) for k in ("slope", "slope_se", "slope_dof")):
-        lines.append("not computed: a study has no slope (no h > 1 samples).")
-    else:
-        difference = sd["slope"] - sq["slope"]
-        se = math.hypot(sd["slope_se"], sq["slope_se"])
-        # Welch-Satterthwaite: the difference's degrees of freedom from each slope's own
-        dof = se**4 / sum(x["slope_se"] ** 4 / x["slope_dof"] for x in (sd, sq))
-        half = t_quantile(dof) * se
-        lines.append(
-            f"quasi-static {sq['slope']:+.4f} [{sq['slope_lo']:+.4f}, {sq['slope_hi']:+.4f}], "
-            f"dynamic {sd['slope']:+.4f} [{sd['slope_lo']:+.4f}, {sd['slope_hi']:+.4f}]; "
-            f"dynamic - quasi-static {difference:+.4f} "
-            f"[{difference - half:+.4f}, {difference + half:+.4f}] (t, {dof:.0f} dof, "
-            f"independent studies), smallest detectable {smallest_detectable(se):.4f}."
-        )
-    (HERE / "versus_dynamic.md").write_text("\n".join(lines) + "\n", encoding="utf-8")
+    (HERE / "versus_prep_fast.md").write_text("\n".join(lines) + "\n", encoding="utf-8")
 
 
 if __name__ == "__main__":
