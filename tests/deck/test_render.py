@@ -133,8 +133,14 @@ def test_undeclared_parameter_fails_at_render_time(tmp_path: Path, monkeypatch) 
 
 def test_servo_speed_limit_checked_before_liggghts(tmp_path: Path) -> None:
     text = TINY.read_text().replace("100 kPa", "50 MPa")
-    with pytest.raises(TemplateError, match="skin / \\(2 dt\\)"):
+    with pytest.raises(TemplateError, match=r"skin / \(2 dt\) = .* of the loading"):
         render_campaign(parse_campaign(text), tmp_path)
+    # the preparation's walls against the preparation's (thicker) skin: its own check
+    text = TINY.read_text().replace(
+        "  porosity_control: false", "  porosity_control: false\n  servo_speed_factor: 1000"
+    )
+    with pytest.raises(TemplateError, match="the preparation's servo velocity"):
+        render_campaign(parse_campaign(text), tmp_path / "prep")
 
 
 def _thermo(screen: Path) -> tuple[list[str], np.ndarray]:
