@@ -44,6 +44,7 @@ from cgscale.spec.load import load_campaign
 from cgscale.starter import campaigns_dir
 from cgscale.stats.archive import Archive
 from cgscale.stats.bias import bias_table, h_max
+from cgscale.stats.bias_model import t_quantile
 from cgscale.stats.markdown import number_or_dash, table
 
 HERE = Path(__file__).resolve().parent
@@ -204,7 +205,7 @@ def study(folder: Path, campaign: str, beverloo: dict[str, float]) -> tuple[list
 def gravity_share(frame: pd.DataFrame) -> list[dict[str, float]]:
     """Per width and h > 1: the mean rate of the rule that scales g by 1 / h over its twin's
     with g kept (:data:`G_KEPT_TWIN`), with a 95 % interval (delta method for a ratio of
-    two independent means, normal quantile), beside Beverloo's h^(-1/2)."""
+    two independent means, t with Welch's degrees of freedom), beside Beverloo's h^(-1/2)."""
     out = []
     scaled = frame[(frame.gravity_exponent == -1) & (frame.h > 1.0)]
     for r in scaled.itertuples():
@@ -214,11 +215,12 @@ def gravity_share(frame: pd.DataFrame) -> list[dict[str, float]]:
             & (frame.h == r.h)
         ].iloc[0]
         ratio = r.mean_rate_kg_per_s / twin.mean_rate_kg_per_s
-        rel = math.hypot(
-            r.sd_rate_kg_per_s / (r.mean_rate_kg_per_s * math.sqrt(r.runs)),
-            twin.sd_rate_kg_per_s / (twin.mean_rate_kg_per_s * math.sqrt(twin.runs)),
+        parts = [(x.sd_rate_kg_per_s / x.mean_rate_kg_per_s) ** 2 / x.runs for x in (r, twin)]
+        # Welch-Satterthwaite degrees of freedom of the two relative variances
+        dof = sum(parts) ** 2 / sum(
+            v**2 / (x.runs - 1) for v, x in zip(parts, (r, twin), strict=True)
         )
-        half = 1.96 * ratio * rel
+        half = t_quantile(dof) * ratio * math.sqrt(sum(parts))
         out.append(
             {
                 "orifice_over_d": r.orifice_over_d,
@@ -316,7 +318,8 @@ def main() -> None:
         "",
         "Gravity's share: the mean rate of the rule that scales g by 1 / h over that of "
         f"`{G_KEPT_TWIN}`, the same laws with g kept (95 % interval: delta method for a ratio "
-        "of two independent means; clogged runs counted), beside Beverloo's sqrt(g) factor:",
+        "of two independent means, Welch's t; clogged runs counted), beside Beverloo's "
+        "sqrt(g) factor:",
         "",
     ]
     lines += table(

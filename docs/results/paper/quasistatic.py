@@ -41,7 +41,12 @@ from scipy import stats
 from cgscale.seeds import derived_seed
 from cgscale.spec.load import load_campaign
 from cgscale.starter import campaigns_dir
-from cgscale.stats.bias_model import bias_difference, smallest_detectable, t_quantile
+from cgscale.stats.bias_model import (
+    CONFIDENCE,
+    bias_difference,
+    smallest_detectable,
+    t_quantile,
+)
 from cgscale.stats.columns import without_gradient_units
 from cgscale.stats.markdown import number_or_dash
 
@@ -173,7 +178,7 @@ def versus(
         ]
         se = ratio * math.sqrt(sum(parts))
         dof = sum(parts) ** 2 / (parts[0] ** 2 / (len(gd) - 1) + parts[1] ** 2 / (len(gq) - 1))
-        t = float(stats.t.ppf(0.975, dof))
+        t = t_quantile(dof)
         row = {
             "h": h,
             f"n_{mine}": len(gq),
@@ -346,11 +351,8 @@ def slope_lines(ours: Path, other: Path, labels: tuple[str, str]) -> list[str]:
 
 def welch(a: pd.Series, b: pd.Series) -> tuple[float, float, float]:
     """mean(a) - mean(b) and its 95 % Welch interval."""
-    va, vb = a.var(ddof=1) / len(a), b.var(ddof=1) / len(b)
-    dof = (va + vb) ** 2 / (va**2 / (len(a) - 1) + vb**2 / (len(b) - 1))
-    half = float(stats.t.ppf(0.975, dof)) * math.sqrt(va + vb)
-    d = a.mean() - b.mean()
-    return d, d - half, d + half
+    low, high = stats.ttest_ind(a, b, equal_var=False).confidence_interval(CONFIDENCE)
+    return a.mean() - b.mean(), float(low), float(high)
 
 
 def prepared_samples(ours: pd.DataFrame, other: pd.DataFrame) -> pd.DataFrame:
