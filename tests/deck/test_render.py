@@ -143,6 +143,32 @@ def test_servo_speed_limit_checked_before_liggghts(tmp_path: Path) -> None:
         render_campaign(parse_campaign(text), tmp_path / "prep")
 
 
+def test_preparation_servo_gain_falls_above_a_fifth_of_the_contact_time(tmp_path: Path) -> None:
+    """kp of the preparation's walls is 5 up to 0.2 of the contact time, 5 x 0.2 / fraction
+    above (the wall's correction per step held); the loading's stays 5."""
+
+    def gains(fraction: str) -> tuple[float, float]:
+        text = TINY.read_text().replace(
+            "  porosity_control: false",
+            f"  porosity_control: false\n  timestep_fraction: {fraction}",
+        )
+        (run,) = render_campaign(parse_campaign(text), tmp_path / fraction)
+        found = []
+        for deck in ("in.biaxial2d_prepare", "in.biaxial2d"):
+            (line,) = [
+                x
+                for x in (run.run_dir / deck).read_text().splitlines()
+                if x.startswith("variable kp_servo ")
+            ]
+            found.append(float(line.split()[-1]))
+        return found[0], found[1]
+
+    assert gains("0.1") == (5.0, 5.0)
+    assert gains("0.2") == (5.0, 5.0)
+    prepare, load = gains("0.3")
+    assert prepare == pytest.approx(5.0 * 0.2 / 0.3) and load == 5.0
+
+
 def _thermo(screen: Path) -> tuple[list[str], np.ndarray]:
     """Thermo rows of a screen file, the first (repeated) row of each run dropped."""
     names: list[str] = []
