@@ -385,6 +385,32 @@ def slope_range(fit: dict[str, Any]) -> tuple[float, float]:
 DETECTION_POWER = 0.8
 
 
+@dataclass(frozen=True)
+class MeansRatio:
+    """The ratio of two independent means with its :data:`CONFIDENCE` interval."""
+
+    ratio: float
+    lo: float
+    hi: float
+    dof: float
+
+
+def ratio_of_means(
+    a: tuple[float, float, int], b: tuple[float, float, int], *, log: bool = False
+) -> MeansRatio:
+    """mean_a / mean_b of two independent samples, each ``(mean, standard deviation, n)``,
+    with its interval by the delta method: relative variances sd^2 / (n mean^2) added, t
+    with Welch-Satterthwaite's degrees of freedom from them. ``log``: the interval of the
+    log of the ratio, exponentiated (asymmetric, never below 0); else ratio +- t se."""
+    parts = [sd**2 / (n * mean**2) for mean, sd, n in (a, b)]
+    dof = sum(parts) ** 2 / sum(v**2 / (n - 1) for v, (_, _, n) in zip(parts, (a, b), strict=True))
+    ratio = a[0] / b[0]
+    half = t_quantile(dof) * math.sqrt(sum(parts))
+    if log:
+        return MeansRatio(ratio, ratio * math.exp(-half), ratio * math.exp(half), dof)
+    return MeansRatio(ratio, ratio - ratio * half, ratio + ratio * half, dof)
+
+
 def smallest_detectable(se: float) -> float:
     """The smallest effect a difference with standard error ``se`` detects (5 %, 80 %)."""
     z = float(sps.norm.ppf(0.5 + CONFIDENCE / 2.0) + sps.norm.ppf(DETECTION_POWER))

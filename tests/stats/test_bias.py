@@ -10,7 +10,7 @@ import pytest
 from scipy import stats
 
 from cgscale.stats.bias import bias_table, h_max, residuals, signed_errors
-from cgscale.stats.bias_model import slope_range
+from cgscale.stats.bias_model import ratio_of_means, slope_range
 from cgscale.stats.campaign import Measure, Settings
 
 
@@ -251,3 +251,17 @@ def test_a_swept_report_pools_its_points_by_seed(tmp_path) -> None:
     assert row["interval_method"] == "delta method + cluster bootstrap by seed"
     assert row["n"] == 2 * 160 and row["n_reference"] == 2 * 20
     assert _pooled_hmax(summaries[:1]) is None
+
+
+def test_ratio_of_means_by_the_delta_method_with_welch_dof() -> None:
+    """Two samples of 5, each with a relative standard error 0.1 / sqrt(5): the ratio's
+    relative se is sqrt(2 x 0.002), Welch-Satterthwaite gives 8 dof (t 2.306)."""
+    linear = ratio_of_means((10.0, 1.0, 5), (5.0, 0.5, 5))
+    half = 2.306004135 * math.sqrt(0.004)
+    assert linear.ratio == pytest.approx(2.0)
+    assert linear.dof == pytest.approx(8.0)
+    assert (linear.lo, linear.hi) == pytest.approx((2.0 * (1 - half), 2.0 * (1 + half)))
+    log = ratio_of_means((10.0, 1.0, 5), (5.0, 0.5, 5), log=True)
+    assert (log.lo, log.hi) == pytest.approx((2.0 * math.exp(-half), 2.0 * math.exp(half)))
+    # the more uncertain sample dominates the dof: n - 1 of it when the other is exact
+    assert ratio_of_means((10.0, 1.0, 5), (5.0, 1e-12, 50)).dof == pytest.approx(4.0)

@@ -44,7 +44,7 @@ from cgscale.spec.load import load_campaign
 from cgscale.starter import campaigns_dir
 from cgscale.stats.archive import Archive
 from cgscale.stats.bias import bias_table, h_max
-from cgscale.stats.bias_model import t_quantile
+from cgscale.stats.bias_model import ratio_of_means
 from cgscale.stats.markdown import number_or_dash, table
 
 HERE = Path(__file__).resolve().parent
@@ -214,21 +214,17 @@ def gravity_share(frame: pd.DataFrame) -> list[dict[str, float]]:
             & (frame.rule == G_KEPT_TWIN)
             & (frame.h == r.h)
         ].iloc[0]
-        ratio = r.mean_rate_kg_per_s / twin.mean_rate_kg_per_s
-        parts = [(x.sd_rate_kg_per_s / x.mean_rate_kg_per_s) ** 2 / x.runs for x in (r, twin)]
-        # Welch-Satterthwaite degrees of freedom of the two relative variances
-        dof = sum(parts) ** 2 / sum(
-            v**2 / (x.runs - 1) for v, x in zip(parts, (r, twin), strict=True)
+        ratio = ratio_of_means(
+            *((x.mean_rate_kg_per_s, x.sd_rate_kg_per_s, x.runs) for x in (r, twin))
         )
-        half = t_quantile(dof) * ratio * math.sqrt(sum(parts))
         out.append(
             {
                 "orifice_over_d": r.orifice_over_d,
                 "rule": r.rule,
                 "h": r.h,
-                "ratio": ratio,
-                "lo": ratio - half,
-                "hi": ratio + half,
+                "ratio": ratio.ratio,
+                "lo": ratio.lo,
+                "hi": ratio.hi,
                 "sqrt_g": r.h ** (0.5 * r.gravity_exponent),
             }
         )

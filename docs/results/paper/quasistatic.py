@@ -44,6 +44,7 @@ from cgscale.starter import campaigns_dir
 from cgscale.stats.bias_model import (
     CONFIDENCE,
     bias_difference,
+    ratio_of_means,
     smallest_detectable,
     t_quantile,
 )
@@ -171,23 +172,18 @@ def versus(
     for h in sorted(ours["h"].unique()):
         gq = ours.loc[np.isclose(ours["h"], h), "gradient"]
         gd = other.loc[np.isclose(other["h"], h), "gradient"]
-        ratio = gd.mean() / gq.mean()
-        parts = [
-            gd.var(ddof=1) / (len(gd) * gd.mean() ** 2),
-            gq.var(ddof=1) / (len(gq) * gq.mean() ** 2),
-        ]
-        se = ratio * math.sqrt(sum(parts))
-        dof = sum(parts) ** 2 / (parts[0] ** 2 / (len(gd) - 1) + parts[1] ** 2 / (len(gq) - 1))
-        t = t_quantile(dof)
+        ratio = ratio_of_means(
+            (gd.mean(), gd.std(ddof=1), len(gd)), (gq.mean(), gq.std(ddof=1), len(gq))
+        )
         row = {
             "h": h,
             f"n_{mine}": len(gq),
             f"n_{theirs}": len(gd),
             f"gradient_{mine}_N": gq.mean(),
             f"gradient_{theirs}_N": gd.mean(),
-            f"{theirs}_over_{mine}": ratio - 1.0,
-            "ratio_lo": ratio - 1.0 - t * se,
-            "ratio_hi": ratio - 1.0 + t * se,
+            f"{theirs}_over_{mine}": ratio.ratio - 1.0,
+            "ratio_lo": ratio.lo - 1.0,
+            "ratio_hi": ratio.hi - 1.0,
         }
         if h != 1:
             factor = factors[h]

@@ -29,6 +29,7 @@ from scipy import stats as sps
 from cgscale.deck.templates import resolve_template
 from cgscale.spec.load import load_campaign
 from cgscale.stats.bias import bias_table
+from cgscale.stats.bias_model import ratio_of_means
 from cgscale.stats.campaign import Settings
 from cgscale.stats.columns import curve_units, without_units
 from cgscale.stats.curve import fit_measure
@@ -135,20 +136,18 @@ def slow_bias() -> tuple[pd.DataFrame, pd.DataFrame] | None:
             a = fast[fast["h"].round(6) == h]["gradient"]
             b = slow[slow["h"].round(6) == h]["gradient"]
             # the log of the ratio of two independent means, delta method, Welch dof
-            va = a.var(ddof=1) / len(a) / a.mean() ** 2
-            vb = b.var(ddof=1) / len(b) / b.mean() ** 2
-            dof = (va + vb) ** 2 / (va**2 / (len(a) - 1) + vb**2 / (len(b) - 1))
-            half = sps.t.ppf(0.975, dof) * math.sqrt(va + vb)
-            ratio = a.mean() / b.mean()
+            ratio = ratio_of_means(
+                (a.mean(), a.std(ddof=1), len(a)), (b.mean(), b.std(ddof=1), len(b)), log=True
+            )
             ratios.append(
                 {
                     "window_hi": window[1],
                     "h": h,
                     "n_fast": len(a),
                     "n_slow": len(b),
-                    "ratio": ratio,
-                    "ratio_lo": ratio * math.exp(-half),
-                    "ratio_hi": ratio * math.exp(half),
+                    "ratio": ratio.ratio,
+                    "ratio_lo": ratio.lo,
+                    "ratio_hi": ratio.hi,
                 }
             )
     return pd.concat(out, ignore_index=True), pd.DataFrame(ratios)
