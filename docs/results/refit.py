@@ -10,7 +10,7 @@ tests. Writes ``hmax.csv``, ``hmax.md``, the h_max entries of ``summary.json`` a
 ``fig_hmax`` in each; the primary measure refitted must equal the folder's ``samples.csv``.
 The dynamic paper study's folder is rebuilt by ``paper/dynamic/hmax.py`` (it also pools its
 two replicates); the quasi-static one, ``paper/``, and the same study prepared faster,
-``paper/prep_fast/``, are refitted here.
+``paper/prep_fast/`` and ``paper/prep_gain/``, are refitted here.
 """
 
 from __future__ import annotations
@@ -30,6 +30,7 @@ FOLDERS = (
     ("paper/dynamic/rate_check/slow", "biaxial2d"),
     ("paper", "biaxial2d"),
     ("paper/prep_fast", "biaxial2d"),
+    ("paper/prep_gain", "biaxial2d"),
     ("triaxial3d", "triaxial3d_periodic"),
     ("hopper/cg_narrow", "hopper3d"),
     ("hopper/cg_wide", "hopper3d"),

@@ -1,5 +1,5 @@
 """The quasi-static paper study's own checks, its cost, and its bias against the dynamic study
-and against the same study prepared faster.
+and against the same study prepared faster (twice).
 
     .venv/bin/python docs/results/paper/quasistatic.py
 
@@ -7,10 +7,12 @@ Reads, in this folder: ``samples.csv``, ``curves.csv.gz``, ``table3.csv``, ``sum
 (the report's, of the study run by ``campaigns/paper.yaml``), ``timeline.csv``
 (``timeline.py``: when each run ran and whether it made its prepared state); the same files of
 ``prep_fast/`` (the study run again with its preparation at 0.3 of the Rayleigh time, on other
-packings, with its campaign ``prep_fast/paper.yaml``) and of ``dynamic/`` (the study loaded
-at 0.025 1/s, with its campaign ``dynamic/paper.yaml``). Writes:
+packings, with its campaign ``prep_fast/paper.yaml``), of ``prep_gain/`` (the same at 0.3 with
+the walls' gain lowered to hold their correction per step, ``prep_gain/paper.yaml``) and of
+``dynamic/`` (the study loaded at 0.025 1/s, with its campaign ``dynamic/paper.yaml``).
+Writes:
 
-- ``quasistatic.md`` / ``quasistatic.csv``, here and in ``prep_fast/`` for that run: per
+- ``quasistatic.md`` / ``quasistatic.csv``, here and in ``prep_fast/`` and ``prep_gain/``: per
   h, the criteria of issue 21: the samples, the first axial stress of the loading over
   sigma_c (the plate's start without impact), the wave transits each strain window spans, the
   preparation's share of the steps, the loading's end against the window's; the packings'
@@ -22,9 +24,10 @@ at 0.025 1/s, with its campaign ``dynamic/paper.yaml``). Writes:
   (:func:`cgscale.stats.bias_model.bias_difference`; the two studies' packings are distinct,
   so no sample is shared and the resampling is independent), with the smallest difference
   the data would detect; and the two slopes of e = a (h - 1) (``summary.json`` of each);
-- ``versus_prep_fast.md`` / ``versus_prep_fast.csv``: the same of ``prep_fast/`` against this
-  study, and per h the prepared samples of both (porosity, coordination, preparation steps):
-  what the preparation's time step and the packings change.
+- ``versus_prep_fast.md`` / ``.csv`` and ``versus_prep_gain.md`` / ``.csv``: the same of each
+  of those runs against this study, and per h the prepared samples of both (porosity,
+  coordination, preparation steps): what the preparation's time step, the walls' gain and the
+  packings change.
 """
 
 from __future__ import annotations
@@ -56,7 +59,7 @@ CAMPAIGN = campaigns_dir() / "paper.yaml"
 DYNAMIC = HERE / "dynamic"
 PREP_FAST = HERE / "prep_fast"
 #: every campaign on the paper's sample (W 6 x H 12 m) committed with its results before this
-#: study, and before ``prep_fast/`` (which came after it)
+#: study, and before ``prep_fast/`` and ``prep_gain/`` (which came after it, in that order)
 EARLIER = (
     DYNAMIC / "paper.yaml",  # and its previous replicate: the same campaign_seed and seeds
     DYNAMIC / "rate_check" / "rate_check.yaml",
@@ -65,6 +68,8 @@ EARLIER = (
     HERE / "timestep" / "timestep.yaml",
 )
 EARLIER_THAN_PREP_FAST = (*EARLIER, HERE / "rate_fast" / "rate.yaml", CAMPAIGN)
+PREP_GAIN = HERE / "prep_gain"
+EARLIER_THAN_PREP_GAIN = (*EARLIER_THAN_PREP_FAST, PREP_FAST / "paper.yaml")
 #: the criteria of issue 21
 FIRST_STRESS_TOLERANCE = 0.02
 MIN_TRANSITS = 10.0
@@ -351,7 +356,7 @@ def welch(a: pd.Series, b: pd.Series) -> tuple[float, float, float]:
     return a.mean() - b.mean(), float(low), float(high)
 
 
-def prepared_samples(ours: pd.DataFrame, other: pd.DataFrame) -> pd.DataFrame:
+def prepared_samples(ours: pd.DataFrame, other: pd.DataFrame, name: str) -> pd.DataFrame:
     """Per h, the prepared samples of both studies: porosity, coordination and preparation
     steps, each study's mean and the other's minus ours (95 % Welch interval)."""
     rows = []
@@ -364,7 +369,7 @@ def prepared_samples(ours: pd.DataFrame, other: pd.DataFrame) -> pd.DataFrame:
             row.update(
                 {
                     f"{column}_study": b[column].mean(),
-                    f"{column}_prep_fast": a[column].mean(),
+                    f"{column}_{name}": a[column].mean(),
                     f"{column}_difference": d,
                     f"{column}_difference_lo": lo,
                     f"{column}_difference_hi": hi,
@@ -386,6 +391,7 @@ def factors_of(folder: Path) -> dict[float, float]:
 def main() -> None:
     criteria(HERE, CAMPAIGN, EARLIER)
     criteria(PREP_FAST, PREP_FAST / "paper.yaml", EARLIER_THAN_PREP_FAST)
+    criteria(PREP_GAIN, PREP_GAIN / "paper.yaml", EARLIER_THAN_PREP_GAIN)
 
     factors = factors_of(HERE)
     quasi = without_gradient_units(pd.read_csv(HERE / "samples.csv"), "N")
@@ -409,47 +415,75 @@ def main() -> None:
     ]
     (HERE / "versus_dynamic.md").write_text("\n".join(lines) + "\n", encoding="utf-8")
 
-    fast = without_gradient_units(pd.read_csv(PREP_FAST / "samples.csv"), "N")
-    names, labels = ("study", "prep_fast"), ("this study", "prep_fast")
-    table = versus(quasi, fast, factors, names)
-    state = prepared_samples(quasi, fast)
-    table.merge(state, on="h").to_csv(
-        HERE / "versus_prep_fast.csv", index=False, float_format="%.6g"
-    )
-    lines = [
+    write_versus_earlier(
+        PREP_FAST,
+        "prep_fast",
         "# The study prepared at 0.3 of the Rayleigh time (`prep_fast/`) against this one (0.2)",
+        [
+            "`summary.json` and `prep_fast/`: the same campaign but for the preparation's time",
+            "step (0.3 there, 0.2 here), the packings (campaign_seed 2028 there, 2026 here), the",
+            "loading's neighbour skin and its end (0.21 % there, 0.22 % here; the window is "
+            "[0, 0.2 %]",
+        ],
+    )
+    write_versus_earlier(
+        PREP_GAIN,
+        "prep_gain",
+        "# The study prepared at 0.3 with the walls' gain held per step (`prep_gain/`) against "
+        "this one",
+        [
+            "`summary.json` and `prep_gain/`: the same campaign but for the preparation's time",
+            "step (0.3 there, 0.2 here) and its walls' gain (3.33 there, 5 here: the same",
+            "correction per step), the packings (campaign_seed 2029 there, 2026 here), the",
+            "loading's neighbour skin and its end (0.21 % there, 0.22 % here; the window is "
+            "[0, 0.2 %]",
+        ],
+    )
+
+
+def write_versus_earlier(other_folder: Path, name: str, title: str, about: list[str]) -> None:
+    """``versus_<name>.md`` / ``.csv``: the run in ``other_folder`` against this study,
+    gradients, biases, slopes and prepared samples; ``about``: what differs (its first line
+    follows "from ... `table3.csv`,")."""
+    factors = factors_of(HERE)
+    quasi = without_gradient_units(pd.read_csv(HERE / "samples.csv"), "N")
+    other = without_gradient_units(pd.read_csv(other_folder / "samples.csv"), "N")
+    names, labels = ("study", name), ("this study", name)
+    table = versus(quasi, other, factors, names)
+    state = prepared_samples(quasi, other, name)
+    table.merge(state, on="h").to_csv(HERE / f"versus_{name}.csv", index=False, float_format="%.6g")
+    lines = [
+        title,
         "",
         "Written by `docs/results/paper/quasistatic.py` from `samples.csv`, `table3.csv`,",
-        "`summary.json` and `prep_fast/`: the same campaign but for the preparation's time",
-        "step (0.3 there, 0.2 here), the packings (campaign_seed 2028 there, 2026 here), the",
-        "loading's neighbour skin and its end (0.21 % there, 0.22 % here; the window is [0, 0.2 %]",
+        *about,
         "in both). Distinct packings: the two studies are independent. Columns as in",
         "`versus_dynamic.md`.",
         "",
         *versus_lines(table, names, labels),
         "",
-        *slope_lines(HERE, PREP_FAST, labels),
+        *slope_lines(HERE, other_folder, labels),
         "",
-        "The prepared samples: each study's mean, and prep_fast's minus this study's",
+        f"The prepared samples: each study's mean, and {name}'s minus this study's",
         "(95 % Welch interval).",
         "",
-        "| h | porosity (this study, prep_fast) | difference [95 %] "
-        "| coordination (this study, prep_fast) | difference [95 %] "
-        "| preparation steps (this study, prep_fast) |",
+        f"| h | porosity (this study, {name}) | difference [95 %] "
+        f"| coordination (this study, {name}) | difference [95 %] "
+        f"| preparation steps (this study, {name}) |",
         "|---|---|---|---|---|---|",
     ]
     for _, r in state.iterrows():
         lines.append(
             f"| {number_or_dash(r['h'], 'g')} "
-            f"| {r['porosity_study']:.4f}, {r['porosity_prep_fast']:.4f} "
+            f"| {r['porosity_study']:.4f}, {r[f'porosity_{name}']:.4f} "
             f"| {r['porosity_difference']:+.4f} [{r['porosity_difference_lo']:+.4f}, "
             f"{r['porosity_difference_hi']:+.4f}] "
-            f"| {r['coordination_study']:.3f}, {r['coordination_prep_fast']:.3f} "
+            f"| {r['coordination_study']:.3f}, {r[f'coordination_{name}']:.3f} "
             f"| {r['coordination_difference']:+.3f} [{r['coordination_difference_lo']:+.3f}, "
             f"{r['coordination_difference_hi']:+.3f}] "
-            f"| {r['steps_preparation_study']:.0f}, {r['steps_preparation_prep_fast']:.0f} |"
+            f"| {r['steps_preparation_study']:.0f}, {r[f'steps_preparation_{name}']:.0f} |"
         )
-    (HERE / "versus_prep_fast.md").write_text("\n".join(lines) + "\n", encoding="utf-8")
+    (HERE / f"versus_{name}.md").write_text("\n".join(lines) + "\n", encoding="utf-8")
 
 
 if __name__ == "__main__":
