@@ -357,12 +357,13 @@ parameters:
   servo_gain:         {unit: "1", level: system, from: 5,
                        doc: "proportional gain kp of the stress-controlled walls (loading)"}
   preparation_servo_gain: {unit: "1", level: system,
-                       from: "5.0 * min(1.0, 0.2 / (preparation.timestep_fraction or numerics.timestep_fraction))",
-                       doc: "kp of the stress-controlled walls in the preparation: 5 up to 0.2 of the
-                         contact time, above it 5 x 0.2 / fraction, so that a wall's correction per step
-                         (kp vel_max dt) never exceeds its value at 0.2 (at 0.3 with kp 5 one h = 4
-                         sample's wall went into a limit cycle and two samples were left half as stiff:
-                         docs/notes/liggghts.md)"}
+                       from: "5.0 * min(1.0, 0.2 / (preparation.timestep_fraction or numerics.timestep_fraction) * (5.0 / preparation.servo_speed_factor))",
+                       doc: "kp of the stress-controlled walls in the preparation: 5, lowered so that a
+                         wall's correction per step, kp vel_max dt (vel_max = servo_speed_factor x
+                         sigma_c / sqrt(rho E), dt = fraction x contact time), never exceeds the one
+                         measured stable, kp 5 at servo_speed_factor 5 and 0.2 of the contact time (at
+                         0.3 with kp 5 one h = 4 sample's wall went into a limit cycle and two samples
+                         were left half as stiff: docs/notes/liggghts.md); 3.33 at 5 and 0.3"}
   loading_gain:       {unit: "1", level: system, from: 10,
                        doc: "kp of the top wall while loading (it saturates at the loading velocity)"}
   unreachable_factor: {unit: "1", level: system, from: 1000,

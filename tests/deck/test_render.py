@@ -143,16 +143,18 @@ def test_servo_speed_limit_checked_before_liggghts(tmp_path: Path) -> None:
         render_campaign(parse_campaign(text), tmp_path / "prep")
 
 
-def test_preparation_servo_gain_falls_above_a_fifth_of_the_contact_time(tmp_path: Path) -> None:
-    """kp of the preparation's walls is 5 up to 0.2 of the contact time, 5 x 0.2 / fraction
-    above (the wall's correction per step held); the loading's stays 5."""
+def test_preparation_servo_gain_holds_the_walls_correction_per_step(tmp_path: Path) -> None:
+    """kp of the preparation's walls is 5 while kp vel_max dt is at most its value at
+    servo_speed_factor 5 and 0.2 of the contact time, lowered in proportion above; the
+    loading's stays 5."""
 
-    def gains(fraction: str) -> tuple[float, float]:
+    def gains(fraction: str, speed: str = "5") -> tuple[float, float]:
         text = TINY.read_text().replace(
             "  porosity_control: false",
-            f"  porosity_control: false\n  timestep_fraction: {fraction}",
+            f"  porosity_control: false\n  timestep_fraction: {fraction}"
+            f"\n  servo_speed_factor: {speed}",
         )
-        (run,) = render_campaign(parse_campaign(text), tmp_path / fraction)
+        (run,) = render_campaign(parse_campaign(text), tmp_path / f"{fraction}_{speed}")
         found = []
         for deck in ("in.biaxial2d_prepare", "in.biaxial2d"):
             (line,) = [
@@ -167,6 +169,9 @@ def test_preparation_servo_gain_falls_above_a_fifth_of_the_contact_time(tmp_path
     assert gains("0.2") == (5.0, 5.0)
     prepare, load = gains("0.3")
     assert prepare == pytest.approx(5.0 * 0.2 / 0.3) and load == 5.0
+    # slower walls leave room for a longer step, faster ones need a lower gain
+    assert gains("0.3", speed="1") == (5.0, 5.0)
+    assert gains("0.2", speed="10")[0] == pytest.approx(2.5)
 
 
 def _thermo(screen: Path) -> tuple[list[str], np.ndarray]:
